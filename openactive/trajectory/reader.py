@@ -1,0 +1,127 @@
+"""Read a run directory written by ``openactive run`` (any model: abp, pabp, jtvm, spvm, lattice).
+
+Layout of a run directory ``DIR`` (all files written atomically)::
+
+    DIR/scene.toml            the fully resolved scene
+    DIR/metadata.json         versions, platform, precision, seed, conventions, timing
+    DIR/reference.npz         r0 (N, 2) reference sites, box (2,), n_x, n_y
+    DIR/frames/NNNNNN.npz     one segment per checkpoint interval: step (T,), time (T,),
+                              positions (T, N, 2) float64 unwrapped, angles (T, N) [particles],
+                              vertices (T, V, 2) [vertex models]
+    DIR/trajectory/NNNNNN.dcd the same positions for mdtraj/VMD (float32, z = 0), with
+    DIR/topology.pdb          a topology: ``mdtraj.load(sorted(glob('DIR/trajectory/*.dcd')),
+                              top='DIR/topology.pdb')`` gives positions in reduced units
+    DIR/checkpoint.*          the last good checkpoint
+
+Positions are in reduced units [length], times in [time].
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from openactive.errors import SimulationError
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover
+    import tomli as tomllib
+
+
+@dataclass
+class Trajectory:
+    """All frames of a run directory, concatenated in time order.
+
+    Attributes:
+        steps: ``(T,) numpy.ndarray`` step numbers.
+        times: ``(T,) numpy.ndarray`` simulated times [time].
+        positions: ``(T, N, 2) numpy.ndarray`` unwrapped positions (cell centroids for
+            vertex models) [length].
+        angles: ``(T, N) numpy.ndarray`` or None: particle orientations [rad].
+        vertices: ``(T, V, 2) numpy.ndarray`` or None: vertex positions (vertex models).
+        reference: ``(N, 2) numpy.ndarray`` reference sites r_i^0 (the initial lattice).
+        box: ``(Lx, Ly)`` [length].
+        n_x, n_y: lattice shape of the reference sites (site i = row * n_x + col).
+        scene: the resolved scene as a plain dict.
+        metadata: the run metadata as a plain dict.
+    """
+
+    steps: np.ndarray
+    times: np.ndarray
+    positions: np.ndarray
+    reference: np.ndarray
+    box: tuple[float, float]
+    n_x: int
+    n_y: int
+    angles: np.ndarray | None = None
+    vertices: np.ndarray | None = None
+    scene: dict = field(default_factory=dict)
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def model(self) -> str:
+        """The scene's model name."""
+        return str(self.scene.get("model", ""))
+
+    def __len__(self) -> int:
+        return int(self.steps.shape[0])
+
+    @classmethod
+    def open(cls, directory: str | Path) -> Trajectory:
+        """Read every segment of ``directory``; a missing or corrupt directory is a
+        :class:`~openactive.SimulationError` that names the file."""
+        d = Path(directory)
+        if not d.is_dir():
+            raise SimulationError(f"run directory {str(d)!r} does not exist")
+        for name in ("scene.toml", "reference.npz"):
+            if not (d / name).is_file():
+                raise SimulationError(
+                    f"{str(d / name)!r} is missing: {str(d)!r} is not an openactive run directory"
+                )
+        try:
+            scene = tomllib.loads((d / "scene.toml").read_text())
+        except Exception as exc:  # noqa: BLE001 - any parse failure is corruption
+            raise SimulationError(f"{str(d / 'scene.toml')!r} is corrupt: {exc}") from exc
+        metadata = {}
+        if (d / "metadata.json").is_file():
+            try:
+                metadata = json.loads((d / "metadata.json").read_text())
+            except json.JSONDecodeError as exc:
+                raise SimulationError(f"{str(d / 'metadata.json')!r} is corrupt: {exc}") from exc
+        ref = _load_npz(d / "reference.npz")
+        segments = sorted((d / "frames").glob("*.npz")) if (d / "frames").is_dir() else []
+        if not segments:
+            raise SimulationError(f"{str(d / 'frames')!r} holds no frames: the run wrote nothing")
+        parts = [_load_npz(p) for p in segments]
+
+        def cat(key: str) -> np.ndarray | None:
+            if key not in parts[0]:
+                return None
+            return np.concatenate([p[key] for p in parts], axis=0)
+
+        box = tuple(float(v) for v in ref["box"])
+        return cls(
+            steps=cat("step"),
+            times=cat("time"),
+            positions=cat("positions"),
+            angles=cat("angles"),
+            vertices=cat("vertices"),
+            reference=ref["r0"],
+            box=(box[0], box[1]),
+            n_x=int(ref["n_x"]),
+            n_y=int(ref["n_y"]),
+            scene=scene,
+            metadata=metadata,
+        )
+
+
+def _load_npz(path: Path) -> dict[str, np.ndarray]:
+    try:
+        with np.load(path) as data:
+            return {k: data[k] for k in data.files}
+    except Exception as exc:  # noqa: BLE001
+        raise SimulationError(f"{str(path)!r} is corrupt or unreadable: {exc}") from exc
