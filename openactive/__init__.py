@@ -1,0 +1,22 @@
+"""openactive: simulate and analyse 2D active solids and tissues driven by pair-wise
+(action–reaction) and particle-wise active forces. The science is in SPEC.md; units in
+``openactive/units.py``."""
+
+from openactive.errors import NotComputedError, SceneError, SimulationError
+from openactive.frame import Frame
+from openactive.scene import Scene
+from openactive.simulation import Simulation
+from openactive.trajectory.reader import Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Frame",
+    "NotComputedError",
+    "Scene",
+    "SceneError",
+    "Simulation",
+    "SimulationError",
+    "Trajectory",
+    "__version__",
+]

@@ -1,0 +1,92 @@
+"""Command line: ``openactive run [SCENE] [-o DIR]``, ``openactive resume DIR``,
+``openactive analyze DIR [--what ...]``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from openactive.errors import SceneError, SimulationError
+
+
+def _run(args: argparse.Namespace) -> int:
+    from openactive.scene import Scene
+    from openactive.scenes import default_scene_path
+    from openactive.simulation import Simulation
+
+    path = Path(args.scene) if args.scene else default_scene_path()
+    scene = Scene.load(path)
+    out = Path(args.output) if args.output else Path(path.stem if args.scene else "openactive-run")
+    print(f"openactive: running {path} -> {out}/ ({scene.model}, N = {scene.n}, "
+          f"{scene.total_steps} steps of dt = {scene.dt})", file=sys.stderr)
+    sim = Simulation(scene, output=out, progress=not args.quiet)
+    return _finish(sim, out, args)
+
+
+def _resume(args: argparse.Namespace) -> int:
+    from openactive.simulation import Simulation
+
+    sim = Simulation.resume(args.directory, progress=not args.quiet)
+    left = sim.scene.total_steps - sim.engine.step_count
+    print(f"openactive: resuming {args.directory} at step {sim.engine.step_count} "
+          f"({left} steps left)", file=sys.stderr)
+    return _finish(sim, Path(args.directory), args)
+
+
+def _finish(sim, out: Path, args: argparse.Namespace) -> int:
+    try:
+        sim.run()
+    except KeyboardInterrupt:
+        print(f"\nopenactive: interrupted at step {sim.engine.step_count}; a checkpoint was "
+              f"written. Continue with: openactive resume {out}", file=sys.stderr)
+        return 130
+    if not args.no_snapshot:
+        from openactive.figures.run_snapshot import write_snapshot
+
+        png = write_snapshot(out)
+        print(f"openactive: snapshot {png}", file=sys.stderr)
+    print(f"openactive: done, {sim.engine.step_count} steps; outputs in {out}/", file=sys.stderr)
+    return 0
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from openactive.analysis.pipeline import analyze_run
+
+    summary = analyze_run(args.directory, what=args.what, progress=not args.quiet)
+    for key, value in summary.items():
+        print(f"{key}: {value}")
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="openactive", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scene (default: the embedded small pABP scene)")
+    run.add_argument("scene", nargs="?", help="scene TOML file")
+    run.add_argument("-o", "--output", help="run directory (default: ./openactive-run or "
+                     "./<scene name>)")
+    resume = sub.add_parser("resume", help="continue an interrupted run directory")
+    resume.add_argument("directory")
+    for s in (run, resume):
+        s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+        s.add_argument("--no-snapshot", action="store_true", help="skip the PNG snapshot")
+    analyze = sub.add_parser("analyze", help="measure S(q), order, correlations, MSD of a run")
+    analyze.add_argument("directory")
+    analyze.add_argument("--what", nargs="+", default=None, help="measurements (default: all)")
+    analyze.add_argument("-q", "--quiet", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    handlers = {"run": _run, "resume": _resume, "analyze": _analyze}
+    try:
+        return handlers[args.command](args)
+    except (SceneError, SimulationError, ValueError) as exc:
+        print(f"openactive: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,285 @@
+"""ParticleEngine: an OpenMM Context running a disk model (SPEC §1) behind the engine protocol
+that :class:`~openactive.Simulation` drives (step, state, forces, exact get/set_state).
+
+Between steps every particle sits at z = 0 and theta_mu is the z component of the integrator's
+per-DOF variable ``theta`` (see ``integrators/``). Positions are never wrapped, so they are
+the unwrapped trajectory.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import ClassVar
+
+import numpy as np
+import openmm
+import scipy.optimize
+
+from openactive.errors import SimulationError
+from openactive.particles import forces
+from openactive.particles.initial import (
+    lattice_spacing,
+    random_positions,
+    triangular_lattice,
+)
+from openactive.particles.system import DiskModel, build
+from openactive.scene import Scene
+from openactive.units import strip
+
+KERNEL_PLATFORMS = ("CUDA", "OpenCL")
+
+
+def choose_route(scene: Scene) -> str:
+    """``route = "auto"``: the fused float64 route on CPU/Reference, OpenMM's kernels on GPUs."""
+    if scene.route != "auto":
+        return scene.route
+    return "kernel" if scene.platform in KERNEL_PLATFORMS else "fused"
+
+
+class ParticleEngine:
+    """OpenMM Context, System and integrator of an ``abp`` / ``pabp`` scene.
+
+    Args:
+        scene: a validated :class:`~openactive.Scene` with ``model`` in (abp, pabp).
+
+    Random numbers: OpenMM's Reference and CPU platforms draw a CustomIntegrator's Gaussians
+    from one process-wide generator, reseeded whenever a Context is made. So that each engine's
+    trajectory depends on its own seed alone, whichever engine last used that generator owns
+    it; before another engine changes its Context, the owner stashes an OpenMM checkpoint
+    (which holds the generator's state) and restores it when it next needs to (``_claim``).
+    """
+
+    _owner: ClassVar[weakref.ref | None] = None
+
+    def __init__(self, scene: Scene) -> None:
+        self._stash: bytes | None = None
+        self.scene = scene
+        self.route = choose_route(scene)
+        a = lattice_spacing(scene.phi, scene.D)
+        lattice, box = triangular_lattice(scene.n_x, scene.n_y, a)
+        self.box = box
+        self.n_x, self.n_y = scene.n_x, scene.n_y
+        self.n = lattice.shape[0]
+        self.model = DiskModel(
+            model=scene.model, n=self.n, box=box, D=scene.D, Dp=scene.dprime_ratio * scene.D,
+            k=scene.k, pair_energy=scene.pair_energy, f=scene.force_prefactor * scene.f,
+            zeta=scene.zeta, D_r=scene.D_r_value, dt=scene.dt, scheme=scene.integrator,
+            route=self.route,
+        )
+        if max(self.model.D, self.model.Dp) * 2 > min(box):
+            raise SimulationError(
+                f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
+                f"range {max(self.model.D, self.model.Dp):.3f}: use n_x, n_y >= 4")
+        self.system, self.integrator, self._fused = build(self.model)
+        self.integrator.setRandomNumberSeed(scene.seed + 1)  # OpenMM treats 0 as "random"
+        self._claim(fresh=True)
+        self.context = self._make_context()
+        self.integrator.set_masks(self.n)
+        rng = np.random.default_rng(scene.seed)
+        if scene.initial == "lattice":
+            positions = lattice
+        else:
+            positions = self.relax(random_positions(self.n, box, rng))
+        self._reference = positions.copy()
+        self.set_positions(positions)
+        self.set_angles(rng.uniform(0.0, 2.0 * np.pi, self.n))
+
+    # ---------------------------------------------------------------------------- set-up
+    def _claim(self, fresh: bool = False) -> None:
+        """Make this engine the owner of the shared generator (see the class docstring)."""
+        owner = ParticleEngine._owner() if ParticleEngine._owner is not None else None
+        if owner is self:
+            return
+        if owner is not None:
+            owner._stash = owner.context.createCheckpoint()
+        if not fresh and self._stash is not None:
+            self.context.loadCheckpoint(self._stash)
+            self._stash = None
+        ParticleEngine._owner = weakref.ref(self)
+
+    def _make_context(self) -> openmm.Context:
+        name = self.scene.platform
+        try:
+            platform = openmm.Platform.getPlatformByName(name)
+        except openmm.OpenMMException:
+            have = [openmm.Platform.getPlatform(i).getName()
+                    for i in range(openmm.Platform.getNumPlatforms())]
+            hint = " (pip install 'openactive[cuda]')" if name == "CUDA" else ""
+            raise SimulationError(f"OpenMM platform {name!r} is not available here{hint}; "
+                                  f"available: {', '.join(have)}") from None
+        properties = {}
+        if name == "CPU" and self.scene.threads is not None:
+            properties["Threads"] = str(self.scene.threads)
+        if name in KERNEL_PLATFORMS and self.scene.precision is not None:
+            properties["Precision"] = self.scene.precision
+        return openmm.Context(self.system, self.integrator, platform, properties)
+
+    def relax(self, positions: np.ndarray, gtol: float = 1e-8) -> np.ndarray:
+        """Minimise the repulsion energy from ``positions`` (the disordered start, SPEC §1)."""
+        relaxer = forces.FusedDiskForce(self.model.D, self.model.k, self.model.pair_energy,
+                                        0.0, 0.0, self.model.Dp, *self.box)
+        zeros = np.zeros(self.n)
+
+        def fun(flat: np.ndarray) -> tuple[float, np.ndarray]:
+            energy, force = relaxer.evaluate(flat.reshape(-1, 2), zeros, active=False)
+            return energy, -force[:, :2].ravel()
+
+        result = scipy.optimize.minimize(fun, positions.ravel(), jac=True, method="L-BFGS-B",
+                                         options={"gtol": gtol, "ftol": 1e-16, "maxiter": 20000})
+        return result.x.reshape(-1, 2)
+
+    # ---------------------------------------------------------------------------- protocol
+    @property
+    def platform_name(self) -> str:
+        return self.context.getPlatform().getName()
+
+    def step(self, n: int) -> None:
+        """Advance ``n`` steps; OpenMM's own NaN checks become SimulationErrors."""
+        self._claim()
+        try:
+            self.integrator.step(n)
+        except openmm.OpenMMException as exc:
+            raise SimulationError(f"OpenMM stopped the run: {exc}") from exc
+
+    @property
+    def step_count(self) -> int:
+        return int(self.context.getStepCount())
+
+    @property
+    def time(self) -> float:
+        return float(self.step_count * self.scene.dt)
+
+    def positions(self) -> np.ndarray:
+        """``(N, 2)`` unwrapped positions [length], float64."""
+        return strip(self.context.getState(getPositions=True).getPositions(asNumpy=True))[:, :2]
+
+    def angles(self) -> np.ndarray:
+        """``(N,)`` orientations theta_mu [rad] (not folded into [0, 2 pi))."""
+        return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
+
+    def vertices(self) -> None:
+        return None
+
+    def reference(self) -> np.ndarray:
+        """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed disordered
+        start)."""
+        return self._reference.copy()
+
+    def set_positions(self, positions: np.ndarray) -> None:
+        """Set ``(N, 2)`` positions [length] (z = 0)."""
+        positions = np.asarray(positions, dtype=np.float64)
+        if positions.shape != (self.n, 2) or not np.all(np.isfinite(positions)):
+            raise ValueError(f"positions must be a finite ({self.n}, 2) array, got shape "
+                             f"{positions.shape}")
+        xyz = np.zeros((self.n, 3))
+        xyz[:, :2] = positions
+        self._claim()
+        self.context.setPositions(xyz)
+
+    def set_angles(self, angles: np.ndarray) -> None:
+        """Set ``(N,)`` orientations [rad]."""
+        angles = np.asarray(angles, dtype=np.float64)
+        if angles.shape != (self.n,) or not np.all(np.isfinite(angles)):
+            raise ValueError(f"angles must be a finite ({self.n},) array, got shape "
+                             f"{angles.shape}")
+        theta = np.zeros((self.n, 3))
+        theta[:, 2] = angles
+        self._claim()
+        self.integrator.setPerDofVariableByName("theta", [openmm.Vec3(*t) for t in theta])
+
+    # ---------------------------------------------------------------------------- forces
+    def interaction_forces(self) -> np.ndarray:
+        """``(N, 2)`` -dU/dr_mu at the current state [energy/length]."""
+        if self._fused is not None:
+            return self._fused.evaluate(self.positions(), self.angles(), active=False)[1][:, :2]
+        return self._group_forces(forces.INTERACTION_GROUP, None)[:, :2]
+
+    def active_forces(self) -> np.ndarray:
+        """``(N, 2)`` lambda_mu at the current state [energy/length]."""
+        theta = self.angles()
+        if self._fused is not None:
+            return self._fused.evaluate(self.positions(), theta, interaction=False)[1][:, :2]
+        if self.model.model == "abp":
+            # the kernel program's vector expression f_self (cos theta, sin theta)
+            return self.model.f * np.column_stack([np.cos(theta), np.sin(theta)])
+        eps, c = self.integrator.eps, self.integrator.offset
+        fx = self._group_forces(forces.ACTIVE_GROUP, eps * (c + np.cos(theta)))[:, 2]
+        fy = self._group_forces(forces.ACTIVE_GROUP, eps * (c + np.sin(theta)))[:, 2]
+        return np.column_stack([fx, fy])
+
+    def energy(self) -> float:
+        """Repulsion energy U [energy]."""
+        if self._fused is not None:
+            return float(self._fused.evaluate(self.positions(), self.angles(), active=False)[0])
+        state = self.context.getState(getEnergy=True, groups={forces.INTERACTION_GROUP})
+        return float(strip(state.getPotentialEnergy()))
+
+    def _group_forces(self, group: int, z: np.ndarray | None) -> np.ndarray:
+        """Forces of one group with z set to ``z`` for the evaluation (then restored)."""
+        xy = self.positions()
+        if z is not None:
+            self._claim()
+            self.context.setPositions(np.column_stack([xy, z]))
+        try:
+            state = self.context.getState(getForces=True, groups={group})
+            return strip(state.getForces(asNumpy=True))
+        finally:
+            if z is not None:
+                self.set_positions(xy)
+
+    # ---------------------------------------------------------------------------- state
+    def check(self, previous: np.ndarray | None) -> np.ndarray:
+        """Blow-up check (SPEC standards): NaN, or a particle that moved more than half a box
+        since ``previous``; returns the current positions."""
+        pos = self.positions()
+        if not np.all(np.isfinite(pos)):
+            bad = int(np.argmax(~np.all(np.isfinite(pos), axis=1)))
+            raise SimulationError(f"blow-up at step {self.step_count}: particle {bad} has a "
+                                  "non-finite position (lower dt or f)")
+        if previous is not None:
+            jump = np.sqrt(((pos - previous) ** 2).sum(axis=1))
+            half = 0.5 * min(self.box)
+            if jump.max() > half:
+                bad = int(np.argmax(jump))
+                raise SimulationError(
+                    f"blow-up at step {self.step_count}: particle {bad} moved {jump.max():.3g} "
+                    f"in one output interval, more than half the box ({half:.3g}); lower dt "
+                    f"(now {self.scene.dt}) or f")
+        return pos
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Exact state: OpenMM's checkpoint (positions, theta, RNG state, step, time)."""
+        self._claim()
+        blob = self.context.createCheckpoint()
+        return {"openmm_checkpoint": np.frombuffer(blob, dtype=np.uint8).copy(),
+                "reference": self._reference.copy(),
+                "platform": np.array(self.platform_name)}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`get_state` (same platform; OpenMM checkpoints are platform-specific)."""
+        saved = str(state["platform"])
+        if saved != self.platform_name:
+            raise SimulationError(f"the checkpoint was written on the {saved} platform and cannot "
+                                  f"be loaded on {self.platform_name}; set platform = {saved!r}")
+        self._claim()
+        try:
+            self.context.loadCheckpoint(state["openmm_checkpoint"].tobytes())
+        except openmm.OpenMMException as exc:
+            raise SimulationError(f"the OpenMM checkpoint is corrupt or does not match this "
+                                  f"scene: {exc}") from exc
+        self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
+
+    def conventions(self) -> dict:
+        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dp,
+                "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
+                "openmm_version": openmm.__version__, "platform": self.platform_name,
+                "precision": self._precision()}
+
+    def _precision(self) -> str:
+        name = self.platform_name
+        if name in KERNEL_PLATFORMS:
+            return self.context.getPlatform().getPropertyValue(self.context, "Precision")
+        if name == "Reference":
+            return "double"
+        return "mixed (float32 nonbonded, float64 integration)" if self.route == "kernel" \
+            else "double (fused float64 force kernel)"
