@@ -42,12 +42,30 @@ def _finish(sim, out: Path, args: argparse.Namespace) -> int:
               f"written. Continue with: openactive resume {out}", file=sys.stderr)
         return 130
     if not args.no_snapshot:
-        from openactive.figures.run_snapshot import write_snapshot
-
         png = write_snapshot(out)
         print(f"openactive: snapshot {png}", file=sys.stderr)
     print(f"openactive: done, {sim.engine.step_count} steps; outputs in {out}/", file=sys.stderr)
     return 0
+
+
+def write_snapshot(directory: Path) -> Path:
+    """``DIR/snapshot.png``: the last frame coloured by arg psi_6, arg psi_q0 and z_i."""
+    import numpy as np
+
+    from openactive.analysis import first_peak, hexatic, structure_factor, translational
+    from openactive.figures.snapshots import plot_snapshots
+    from openactive.trajectory.reader import Trajectory
+
+    traj = Trajectory.open(directory)
+    pos, box = traj.positions[-1], traj.box
+    spacing = float(np.sqrt(2.0 * box[0] * box[1] / (np.sqrt(3.0) * pos.shape[0])))
+    psi6, z = hexatic(pos, box)
+    q, S = structure_factor(pos, box, q_max=1.5 * 4.0 * np.pi / (np.sqrt(3.0) * spacing))
+    psi_q0 = translational(pos, first_peak(q, S), 0)
+    diameter = traj.scene.get("D") if traj.model in ("abp", "pabp") else None
+    path = Path(directory) / "snapshot.png"
+    plot_snapshots(pos, box, psi6, psi_q0, z, path=path, D=diameter)
+    return path
 
 
 def _analyze(args: argparse.Namespace) -> int:
