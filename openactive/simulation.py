@@ -108,7 +108,9 @@ class Simulation:
     def state(self) -> Frame:
         """The current :class:`~openactive.frame.Frame` (positions unwrapped, float64)."""
         e = self.engine
-        return Frame(positions=e.positions(), angles=e.angles(), vertices=e.vertices(),
+        angles = e.angles() if hasattr(e, "angles") else None
+        vertices = e.vertices() if hasattr(e, "vertices") else None
+        return Frame(positions=e.positions(), angles=angles, vertices=vertices,
                      box=tuple(float(v) for v in e.box), time=e.time, step_count=e.step_count)
 
     def set_positions(self, positions: np.ndarray) -> None:
@@ -150,7 +152,7 @@ class Simulation:
         end = self.engine.step_count + int(steps)
         every = self.scene.output_every
         bar = self._progress_bar(int(steps))
-        self._last_positions = self.engine.check(None)
+        self._last_positions = self._check(None)
         t0 = time.perf_counter()
         status = "completed"
         try:
@@ -159,7 +161,7 @@ class Simulation:
                 stop = min(end, (now // every + 1) * every)
                 self.engine.step(stop - now)
                 self._steps_run += stop - now
-                self._last_positions = self.engine.check(self._last_positions)
+                self._last_positions = self._check(self._last_positions)
                 self._after_chunk()
                 if bar is not None:
                     bar.update(stop - now)
@@ -181,6 +183,29 @@ class Simulation:
                 if status == "completed":
                     self._save_checkpoint()
                 self._write_metadata(status)
+
+    def _check(self, previous: np.ndarray | None) -> np.ndarray:
+        """Blow-up check after each chunk: a NaN, or a particle (cell) that moved more than half
+        a box since ``previous``; then the engine's own checks (e.g. a valid vertex mesh).
+        Returns the current positions."""
+        e = self.engine
+        pos = e.positions()
+        finite = np.all(np.isfinite(pos), axis=1)
+        if not finite.all():
+            raise SimulationError(
+                f"blow-up at step {e.step_count}: particle {int(np.argmin(finite))} has a "
+                f"non-finite position; lower dt (now {self.scene.dt}) or f (now {self.scene.f})")
+        if previous is not None:
+            jump = np.sqrt(((pos - previous) ** 2).sum(axis=1))
+            half = 0.5 * min(e.box)
+            if jump.max() > half:
+                raise SimulationError(
+                    f"blow-up at step {e.step_count}: particle {int(np.argmax(jump))} moved "
+                    f"{jump.max():.3g} in one output interval, more than half the box "
+                    f"({half:.3g}); lower dt (now {self.scene.dt}) or f (now {self.scene.f})")
+        if hasattr(e, "check"):
+            e.check()
+        return pos
 
     def _after_chunk(self) -> None:
         if self._writer is None:

@@ -228,25 +228,6 @@ class ParticleEngine:
                 self.set_positions(xy)
 
     # ---------------------------------------------------------------------------- state
-    def check(self, previous: np.ndarray | None) -> np.ndarray:
-        """Blow-up check (SPEC standards): NaN, or a particle that moved more than half a box
-        since ``previous``; returns the current positions."""
-        pos = self.positions()
-        if not np.all(np.isfinite(pos)):
-            bad = int(np.argmax(~np.all(np.isfinite(pos), axis=1)))
-            raise SimulationError(f"blow-up at step {self.step_count}: particle {bad} has a "
-                                  "non-finite position (lower dt or f)")
-        if previous is not None:
-            jump = np.sqrt(((pos - previous) ** 2).sum(axis=1))
-            half = 0.5 * min(self.box)
-            if jump.max() > half:
-                bad = int(np.argmax(jump))
-                raise SimulationError(
-                    f"blow-up at step {self.step_count}: particle {bad} moved {jump.max():.3g} "
-                    f"in one output interval, more than half the box ({half:.3g}); lower dt "
-                    f"(now {self.scene.dt}) or f")
-        return pos
-
     def get_state(self) -> dict[str, np.ndarray]:
         """Exact state: OpenMM's checkpoint (positions, theta, RNG state, step, time)."""
         self._claim()
