@@ -1,0 +1,92 @@
+"""Private FFT back ends of the analysis layer: pyfftw for grid transforms, finufft for the
+exact non-uniform transform of S(q) (SPEC §4).
+
+Why these libraries: FFTW (through pyfftw) is the fastest portable grid FFT and plans once per
+shape; finufft is the reference non-uniform FFT (Barnett, Magland, af Klinteberg, SIAM J. Sci.
+Comput. 41, C479 (2019)), whose error is set by ``eps`` and which is faster than gridding our
+own kernel. Both are optional at import time: without pyfftw the grid transforms fall back to
+``numpy.fft`` (same results, slower); without finufft :func:`nudft2d` raises ``ImportError``
+saying what to install.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+try:  # pragma: no cover - exercised implicitly
+    import pyfftw
+    import pyfftw.interfaces.cache as _pyfftw_cache
+    import pyfftw.interfaces.numpy_fft as _pyfftw_fft
+
+    _pyfftw_cache.enable()
+    _pyfftw_cache.set_keepalive_time(30.0)
+except ImportError:  # pragma: no cover
+    pyfftw = None
+    _pyfftw_fft = None
+
+try:  # pragma: no cover - exercised implicitly
+    import finufft
+except ImportError:  # pragma: no cover
+    finufft = None
+
+
+def n_threads() -> int:
+    """Number of threads the transforms may use (the CPUs this process may run on)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def fft(a: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Complex FFT of ``a`` along ``axis`` (numpy sign convention, unnormalised)."""
+    if _pyfftw_fft is None:  # pragma: no cover
+        return np.fft.fft(a, axis=axis)
+    return _pyfftw_fft.fft(a, axis=axis, threads=n_threads(), planner_effort="FFTW_ESTIMATE")
+
+
+def nudft2d(
+    positions: np.ndarray,
+    box: tuple[float, float],
+    m_max: int,
+    n_max: int,
+    eps: float = 1e-12,
+) -> np.ndarray:
+    """Exact (to ``eps``) non-uniform transform on the box's reciprocal grid.
+
+    Computes ``F[m + m_max, n + n_max] = sum_j exp(-i q_mn . r_j)`` with
+    ``q_mn = 2 pi (m / Lx, n / Ly)``, ``|m| <= m_max``, ``|n| <= n_max``, for one frame or for
+    each frame of a stack.
+
+    Args:
+        positions: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` [length], wrapped or not.
+        box: ``(Lx, Ly)`` [length].
+        m_max, n_max: largest mode index along x and y (>= 0).
+        eps: finufft's relative l2 tolerance of the output, default 1e-12.
+
+    Returns:
+        ``(2 m_max + 1, 2 n_max + 1)`` (or ``(T, ...)``) complex ``numpy.ndarray``.
+    """
+    if finufft is None:  # pragma: no cover
+        raise ImportError(
+            "structure_factor needs finufft for the exact non-uniform FFT: "
+            "pip install finufft (>= 2.2)"
+        )
+    pos = np.asarray(positions, dtype=np.float64)
+    single = pos.ndim == 2
+    frames = pos[None] if single else pos
+    Lx, Ly = float(box[0]), float(box[1])
+    shape = (2 * int(m_max) + 1, 2 * int(n_max) + 1)
+    n = frames.shape[1]
+    plan = finufft.Plan(1, shape, n_trans=1, eps=eps, isign=-1, nthreads=n_threads())
+    strengths = np.ones(n, dtype=np.complex128)
+    out = np.empty((frames.shape[0],) + shape, dtype=np.complex128)
+    for t, frame in enumerate(frames):
+        # fold into [0, 2 pi): exp(-i q.r) is periodic on the box grid, so this is exact
+        x = np.ascontiguousarray(2.0 * np.pi * np.mod(frame[:, 0] / Lx, 1.0))
+        y = np.ascontiguousarray(2.0 * np.pi * np.mod(frame[:, 1] / Ly, 1.0))
+        plan.setpts(x, y)
+        out[t] = plan.execute(strengths)
+    return out[0] if single else out

@@ -1,0 +1,130 @@
+"""Spatial correlation functions C_x(r) of local order parameters (SPEC §4).
+
+    C_x(r) = < sum_{i != j} psi_x,i psi_x,j* delta(r - r_ij) / sum_{i != j} delta(r - r_ij) >,
+
+binned in ``[k dr, (k + 1) dr)``, ``k = 0 .. r_max/dr - 1``, with minimum-image distances.
+Each unordered pair contributes ``psi_i psi_j* + psi_j psi_i* = 2 Re(psi_i psi_j*)`` to the
+ordered sum, so C_x(r) is real. The pairs are enumerated exactly by a Numba cell-list kernel
+(every pair closer than r_max once, no gridding), parallel over cells.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from openactive.analysis import _kernels
+from openactive.analysis.structure import _box, _positions
+
+
+def correlation(
+    positions: np.ndarray,
+    box: tuple[float, float],
+    values: np.ndarray,
+    r_max: float,
+    dr: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """C(r) of (complex) per-particle ``values`` (SPEC §4).
+
+    Args:
+        positions: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` [length]; frames are averaged
+            (C is computed per frame, then averaged over the frames with a pair in the bin).
+        box: ``(Lx, Ly)`` [length].
+        values: ``(N,)`` or ``(T, N)`` real or complex values (e.g. psi_6,i); a trailing axis
+            ``(..., N, K)`` computes K correlation functions in one pass over the pairs.
+        r_max: largest distance [length], ``0 < r_max <= min(Lx, Ly) / 2``.
+        dr: bin width [length]; there are ``floor(r_max / dr)`` bins.
+
+    Returns:
+        ``(r, C)``: ``(n_bins,)`` bin centres ``(k + 1/2) dr`` [length] and ``(n_bins,)`` (or
+        ``(n_bins, K)``) real C; NaN in a bin with no pair.
+    """
+    pos = _positions(positions)
+    Lx, Ly = _box(box)
+    vals = np.asarray(values)
+    single_channel = vals.ndim == pos.ndim - 1
+    if single_channel:
+        vals = vals[..., None]
+    if vals.shape[:-1] != pos.shape[:-1]:
+        raise ValueError(
+            f"values of shape {np.shape(values)} do not match positions of shape {pos.shape}"
+        )
+    if not (np.isfinite(dr) and dr > 0):
+        raise ValueError(f"dr must be a finite number > 0 [length], got {dr!r}")
+    half = 0.5 * min(Lx, Ly)
+    if not (np.isfinite(r_max) and 0 < r_max <= half * (1.0 + 1e-12)):
+        raise ValueError(
+            f"r_max must be in (0, min(Lx, Ly)/2] = (0, {half:.6g}] so that the minimum image "
+            f"is unique, got {r_max!r}"
+        )
+    n_bins = int(np.floor(r_max / dr + 1e-9))
+    if n_bins < 1:
+        raise ValueError(f"r_max / dr = {r_max / dr:.3g} gives no bin: choose dr <= r_max")
+    r_edge = min(n_bins * dr, half)
+    frames = pos[None] if pos.ndim == 2 else pos
+    frame_vals = vals[None] if pos.ndim == 2 else vals
+    total = np.zeros((n_bins, vals.shape[-1]))
+    defined = np.zeros(n_bins)
+    for frame, v in zip(frames, frame_vals, strict=True):
+        counts, sums = pair_sums(frame, (Lx, Ly), v, r_edge, dr, n_bins)
+        has = counts > 0
+        total[has] += sums[has] / counts[has, None]
+        defined += has
+    # the frame average of the per-frame ratio, over the frames with a pair in the bin
+    with np.errstate(invalid="ignore", divide="ignore"):
+        result = np.where(defined[:, None] > 0, total / defined[:, None], np.nan)
+    r = (np.arange(n_bins) + 0.5) * dr
+    return r, result[:, 0] if single_channel else result
+
+
+def pair_sums(
+    positions: np.ndarray,
+    box: tuple[float, float],
+    values: np.ndarray,
+    r_max: float,
+    dr: float,
+    n_bins: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Unordered pair counts and ``sum Re(v_i v_j*)`` per bin, one frame (exact).
+
+    Args:
+        positions: ``(N, 2)`` [length].
+        box: ``(Lx, Ly)`` [length].
+        values: ``(N, K)`` real or complex.
+        r_max: pairs with ``r_ij < r_max`` are counted [length], ``<= min(Lx, Ly)/2``.
+        dr: bin width [length].
+        n_bins: number of bins (``n_bins dr >= r_max``).
+
+    Returns:
+        ``(counts (n_bins,), sums (n_bins, K))``.
+    """
+    Lx, Ly = _box(box)
+    L = np.array([Lx, Ly])
+    p = np.mod(np.asarray(positions, dtype=np.float64), L)
+    # cells of about r_max / 8 (at least 3 per side): few wasted pairs at the circle's edge
+    target = max(r_max / 8.0, 1e-12)
+    ncx = max(3, min(int(Lx / target), 4096))
+    ncy = max(3, min(int(Ly / target), 4096))
+    cx = np.minimum((p[:, 0] * (ncx / Lx)).astype(np.int64), ncx - 1)
+    cy = np.minimum((p[:, 1] * (ncy / Ly)).astype(np.int64), ncy - 1)
+    cell = cy * ncx + cx
+    order = np.argsort(cell, kind="stable")
+    start = np.searchsorted(cell[order], np.arange(ncx * ncy + 1)).astype(np.int64)
+    v = np.asarray(values)[order].T  # (K, N): one contiguous row per channel
+    wr = np.ascontiguousarray(v.real, dtype=np.float64)
+    wi = np.ascontiguousarray(v.imag if np.iscomplexobj(v) else np.zeros_like(wr))
+    counts, sums = _kernels.pair_histogram(
+        np.ascontiguousarray(p[order, 0]),
+        np.ascontiguousarray(p[order, 1]),
+        wr,
+        wi,
+        start,
+        ncx,
+        ncy,
+        Lx,
+        Ly,
+        float(r_max),
+        float(dr),
+        int(n_bins),
+        8 * _kernels.default_chunks(),
+    )
+    return counts, sums.T

@@ -1,0 +1,70 @@
+"""A movie of a run coloured by arg psi_6 (as in the study's supplementary videos).
+
+GIF through Pillow (always available with matplotlib); MP4 through ffmpeg when it is on PATH.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from openactive.figures._common import disk_diameter, new_figure
+from openactive.figures.snapshots import PHASE_CMAP, _disks
+
+
+def write_movie(path, positions, box, psi6, times=None, fps: int = 10, D=None, dpi: int = 80):
+    """Write an animation of frames coloured by arg psi_6,i.
+
+    Args:
+        path: output file, ``.gif`` (Pillow) or ``.mp4`` (needs ffmpeg on PATH).
+        positions: ``(F, N, 2)`` positions [length] of the frames to show.
+        box: ``(Lx, Ly)`` [length].
+        psi6: ``(F, N)`` complex psi_6,i of the same frames.
+        times: optional ``(F,)`` times [time] for the titles.
+        fps: frames per second, default 10.
+        D: disk diameter [length] (default: the mean spacing).
+        dpi: resolution, default 80.
+
+    Returns:
+        The written ``Path``.
+    """
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+
+    path = Path(path)
+    positions = np.asarray(positions, dtype=np.float64)
+    psi6 = np.asarray(psi6)
+    if positions.ndim != 3 or psi6.shape != positions.shape[:2]:
+        raise ValueError(
+            f"need positions (F, N, 2) and psi6 (F, N), got {positions.shape} and {psi6.shape}"
+        )
+    suffix = path.suffix.lower()
+    if suffix == ".mp4":
+        if shutil.which("ffmpeg") is None:
+            raise RuntimeError("writing .mp4 needs ffmpeg on PATH; write a .gif instead")
+        writer = FFMpegWriter(fps=fps)
+    elif suffix == ".gif":
+        writer = PillowWriter(fps=fps)
+    else:
+        raise ValueError(f"movie format must be .gif or .mp4, got {path.name!r}")
+    D = disk_diameter(positions[0], box) if D is None else D
+    fig, (ax,) = new_figure(1, figsize=(5.0 * box[0] / box[1] + 1.0, 5.0))
+    coll = _disks(ax, positions[0], box, np.angle(psi6[0]), D, cmap=PHASE_CMAP)
+    coll.set_clim(-np.pi, np.pi)
+    fig.colorbar(coll, ax=ax, shrink=0.8, label=r"arg $\psi_{6,i}$")
+    L = np.asarray(box, dtype=np.float64)
+
+    def update(k):
+        coll.set_offsets(np.mod(positions[k], L))
+        coll.set_array(np.angle(psi6[k]))
+        if times is not None:
+            ax.set_title(f"t = {float(times[k]):.6g}")
+        return (coll,)
+
+    anim = FuncAnimation(fig, update, frames=positions.shape[0], blit=False)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    anim.save(str(tmp), writer=writer, dpi=dpi)
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,95 @@
+"""Snapshots of one frame: disks coloured by arg psi_6, arg psi_q0 (cyclic colour map) or by the
+coordination z_i (SPEC §4). Figures take arrays and never compute physics."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from openactive.figures._common import axes_or_new, disk_diameter, new_figure, save
+
+PHASE_CMAP = "twilight"  # perceptually uniform and cyclic: arg = -pi and +pi look the same
+
+
+def _disks(ax, positions, box, colours, D, **kw):
+    from matplotlib.collections import EllipseCollection
+
+    wrapped = np.mod(np.asarray(positions, dtype=np.float64), np.asarray(box, dtype=np.float64))
+    D = disk_diameter(wrapped, box) if D is None else float(D)
+    coll = EllipseCollection(
+        widths=D,
+        heights=D,
+        angles=0.0,
+        units="xy",
+        offsets=wrapped,
+        offset_transform=ax.transData,
+        linewidths=0,
+        **kw,
+    )
+    coll.set_array(np.asarray(colours))
+    ax.add_collection(coll)
+    ax.set_xlim(0, box[0])
+    ax.set_ylim(0, box[1])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return coll
+
+
+def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP):
+    """Disks coloured by ``arg psi`` in [-pi, pi] on a cyclic colour map.
+
+    Args:
+        positions: ``(N, 2)`` [length] (wrapped for display).
+        box: ``(Lx, Ly)`` [length].
+        psi: ``(N,)`` complex local order parameter (psi_6,i or psi_q0,i).
+        ax: Axes to draw on (default: a new figure).
+        title: Axes title.
+        D: disk diameter [length] (default: the mean spacing).
+        cmap: a cyclic colour map, default ``"twilight"`` (``"hsv"`` is the other common one).
+
+    Returns:
+        The Axes.
+    """
+    fig, ax = axes_or_new(ax)
+    coll = _disks(ax, positions, box, np.angle(np.asarray(psi)), D, cmap=cmap)
+    coll.set_clim(-np.pi, np.pi)
+    bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=[-np.pi, 0, np.pi])
+    bar.ax.set_yticklabels([r"$-\pi$", "0", r"$\pi$"])
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D=None):
+    """Disks coloured by the coordination number z_i (<= 4, 5, 6, 7, >= 8).
+
+    Returns:
+        The Axes.
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    fig, ax = axes_or_new(ax)
+    cmap = ListedColormap(["#4b0082", "#d62728", "#e8e8e8", "#1f77b4", "#2ca02c"])
+    norm = BoundaryNorm([-0.5, 4.5, 5.5, 6.5, 7.5, 100.5], cmap.N)
+    coll = _disks(ax, positions, box, np.asarray(z), D, cmap=cmap, norm=norm)
+    bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=[2.0, 5.0, 6.0, 7.0, 54.0])
+    bar.ax.set_yticklabels([r"$\leq 4$", "5", "6", "7", r"$\geq 8$"])
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None):
+    """Three panels: arg psi_6, arg psi_q0 and z_i of one frame; saved to ``path`` if given.
+
+    Returns:
+        The Figure.
+    """
+    width = 4.6 * box[0] / box[1] + 1.0
+    fig, axes = new_figure(3, figsize=(3 * width, 4.4))
+    plot_phase(positions, box, psi6, ax=axes[0], title=r"arg $\psi_{6,i}$", D=D)
+    plot_phase(positions, box, psi_q0, ax=axes[1], title=r"arg $\psi_{q_0,i}$", D=D)
+    plot_coordination(positions, box, z, ax=axes[2], D=D)
+    if path is not None:
+        save(fig, path)
+    return fig

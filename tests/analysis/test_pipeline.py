@@ -1,0 +1,101 @@
+"""analyze_run on a synthetic run directory written here (layout of trajectory/reader.py)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from openactive.analysis import WHAT, analyze_run
+from openactive.analysis.pipeline import DEFAULT_WHAT
+from openactive.errors import SimulationError
+from openactive.particles.initial import triangular_lattice
+
+
+def write_run(directory, n_x=16, n_y=16, frames=8, amp=0.05, seed=0, model="pabp"):
+    """A fluctuating crystal: lattice sites plus small random displacements."""
+    a = 1.9046
+    r0, box = triangular_lattice(n_x, n_y, a)
+    rng = np.random.default_rng(seed)
+    pos = r0[None] + amp * rng.standard_normal((frames,) + r0.shape)
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / "scene.toml").write_text(f'model = "{model}"\nseed = 1\n')
+    np.savez(directory / "reference.npz", r0=r0, box=np.array(box), n_x=n_x, n_y=n_y)
+    (directory / "frames").mkdir(exist_ok=True)
+    np.savez(
+        directory / "frames" / "000000.npz",
+        step=np.arange(frames) * 100,
+        time=np.arange(frames) * 1.0,
+        positions=pos,
+        angles=rng.uniform(0, 2 * np.pi, (frames, len(r0))),
+    )
+    return r0, box, pos
+
+
+def test_default_analysis_writes_everything(tmp_path):
+    run = tmp_path / "run"
+    r0, box, pos = write_run(run)
+    summary = analyze_run(run, progress=False)
+    out = run / "analysis"
+    for name in ("structure", "spectrum", "order", "correlation", "dynamics", "timeseries"):
+        assert (out / f"{name}.npz").is_file()
+    for png in (
+        "structure_factor",
+        "displacement_spectrum",
+        "snapshots",
+        "correlations",
+        "dynamics",
+        "timeseries",
+    ):
+        assert (out / f"{png}.png").stat().st_size > 1000
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk == summary
+    assert summary["what"] == list(DEFAULT_WHAT)
+    # a crystal: strong order, q0 on the first Bragg shell, <u^2> = 2 amp^2 (1 - 1/N)
+    assert summary["Psi_6"] > 0.9 and summary["Psi_q0"] > 0.9
+    assert summary["q0_abs"] == pytest.approx(4 * np.pi / (1.9046 * np.sqrt(3)), rel=1e-9)
+    assert summary["u2"] == pytest.approx(2 * 0.05**2, rel=0.1)
+    assert summary["steady_window"] == [4, 7]
+    assert not list(out.glob(".*tmp*"))  # atomic writes leave no temporary file
+    with np.load(out / "dynamics.npz") as d:
+        assert d["t"].tolist() == d["lags"].tolist()  # frames 1.0 apart
+        # uncorrelated frames: MSD = 2 (2 amp^2)(1 - 1/N) at every lag
+        np.testing.assert_allclose(d["msd"], 4 * 0.05**2, rtol=0.1)
+    with np.load(out / "correlation.npz") as c:
+        assert np.nanmin(c["Cq0"]) > 0.8
+
+
+def test_what_subset_and_movie(tmp_path):
+    run = tmp_path / "run"
+    write_run(run, n_x=8, n_y=8, frames=4)
+    summary = analyze_run(run, what=["movie", "timeseries"], progress=False)
+    assert summary["what"] == ["timeseries", "movie"]
+    out = run / "analysis"
+    assert (out / "movie.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    assert not (out / "structure.npz").exists()
+
+
+def test_unknown_name_lists_the_valid_ones(tmp_path):
+    with pytest.raises(ValueError) as err:
+        analyze_run(tmp_path, what=["structure", "sq"], progress=False)
+    assert "'sq'" in str(err.value)
+    for name in WHAT:
+        assert name in str(err.value)
+
+
+def test_missing_and_corrupt_directories(tmp_path):
+    with pytest.raises(SimulationError, match="does not exist"):
+        analyze_run(tmp_path / "nowhere", progress=False)
+    run = tmp_path / "run"
+    write_run(run, n_x=4, n_y=4, frames=2)
+    (run / "frames" / "000000.npz").write_bytes(b"not an npz")
+    with pytest.raises(SimulationError, match="corrupt"):
+        analyze_run(run, progress=False)
+
+
+def test_nan_frame_is_reported(tmp_path):
+    run = tmp_path / "run"
+    r0, box, pos = write_run(run, n_x=4, n_y=4, frames=3)
+    pos[2, 5] = np.nan
+    np.savez(run / "frames" / "000000.npz", step=np.arange(3), time=np.arange(3.0), positions=pos)
+    with pytest.raises(SimulationError, match="frame 2"):
+        analyze_run(run, progress=False)

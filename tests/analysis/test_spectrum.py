@@ -1,0 +1,81 @@
+"""Displacements and <|u_q|^2> against the direct O(N M) sum (SPEC §3, §4)."""
+
+import numpy as np
+import pytest
+
+from openactive.analysis import (
+    displacement_spectrum,
+    displacements,
+    lattice_wavevectors,
+    mean_u2,
+)
+from openactive.particles.initial import triangular_lattice
+
+
+def test_displacements_remove_the_drift():
+    r0, box = triangular_lattice(4, 6, 1.3)
+    rng = np.random.default_rng(0)
+    u_true = 0.1 * rng.standard_normal((3,) + r0.shape)
+    u_true -= u_true.mean(axis=1, keepdims=True)
+    drift = np.array([[0.5, -0.2]])[:, None, :] * np.arange(3)[:, None, None]
+    u = displacements(r0 + u_true + drift, r0)
+    np.testing.assert_allclose(u, u_true, atol=1e-14)
+    np.testing.assert_allclose(u.sum(axis=1), 0.0, atol=1e-13)
+    # wrapped positions with the box: minimum image first
+    u_wrapped = displacements(np.mod(r0 + u_true, box), r0, box=box)
+    np.testing.assert_allclose(u_wrapped, u_true, atol=1e-13)
+    assert mean_u2(u) == pytest.approx(np.mean(np.sum(u_true**2, axis=-1)))
+
+
+@pytest.mark.parametrize("shape", [(6, 4), (5, 8)])
+def test_spectrum_matches_direct_sum(shape):
+    n_x, n_y = shape
+    a = 1.7
+    r0, box = triangular_lattice(n_x, n_y, a)
+    rng = np.random.default_rng(n_x)
+    u = rng.standard_normal((2,) + r0.shape)
+    q, u2q = displacement_spectrum(u, n_x, n_y, box=box)
+    assert q.shape == (n_x * n_y - 1, 2)
+    # reference: u_q = sum_i exp(-i q . r_i^0) u_i at the returned q, averaged over frames
+    phase = np.exp(-1j * (q @ r0.T))  # (M, N)
+    ref = np.mean([np.sum(np.abs(phase @ frame) ** 2, axis=1) for frame in u], axis=0)
+    np.testing.assert_allclose(u2q, ref, rtol=1e-10)
+
+
+def test_wavevectors_are_distinct_and_in_the_first_zone():
+    n_x, n_y, a = 6, 8, 1.0
+    _, box = triangular_lattice(n_x, n_y, a)
+    q, index = lattice_wavevectors(n_x, n_y, box)
+    # each q is equivalent to its FFT index modulo the reciprocal lattice
+    b1 = 2 * np.pi / a * np.array([1.0, -1 / np.sqrt(3)])
+    b2 = 2 * np.pi / a * np.array([0.0, 2 / np.sqrt(3)])
+    diff = q - 2 * np.pi * index / np.array(box)
+    coeff = np.linalg.solve(np.column_stack([b1, b2]), diff.T).T
+    np.testing.assert_allclose(coeff, np.round(coeff), atol=1e-9)
+    # ... and no reciprocal vector brings it closer to 0 (first Brillouin zone)
+    for G in [b1, b2, b1 + b2, b1 - b2, -b1, -b2, -b1 - b2, b2 - b1]:
+        assert np.all(np.hypot(*(q + G).T) >= np.hypot(*q.T) - 1e-9)
+    assert len({tuple(v) for v in np.round(q, 9)}) == n_x * n_y
+    # the default box is the unit-spacing lattice
+    q1, _ = lattice_wavevectors(n_x, n_y)
+    np.testing.assert_allclose(q1, q)
+
+
+def test_long_wave_mode():
+    # a uniform shear-free plane wave u_i = A cos(q.r_i^0) puts all its power at +-q
+    n_x, n_y = 8, 8
+    r0, box = triangular_lattice(n_x, n_y, 1.0)
+    qw = 2 * np.pi * np.array([1.0 / box[0], 0.0])
+    u = np.zeros_like(r0)
+    u[:, 0] = 0.1 * np.cos(r0 @ qw)
+    q, u2q = displacement_spectrum(u, n_x, n_y, box=box)
+    top = np.argsort(u2q)[-2:]
+    np.testing.assert_allclose(np.sort(np.abs(q[top, 0])), [qw[0], qw[0]], rtol=1e-12)
+    assert u2q[top].sum() == pytest.approx(np.sum(np.abs(u) ** 2) * len(r0), rel=1e-10)
+
+
+def test_shape_checks():
+    with pytest.raises(ValueError, match="lattice"):
+        displacement_spectrum(np.zeros((10, 2)), 4, 4)
+    with pytest.raises(ValueError, match="even"):
+        displacement_spectrum(np.zeros((12, 2)), 4, 3)
