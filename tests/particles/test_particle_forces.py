@@ -73,3 +73,22 @@ def test_larger_system_uses_cell_list_and_agrees():
     F_ref, A_ref = direct_forces(pos, theta, sim.state().box, "pabp", 0.2)
     assert rel(sim.interaction_forces(), F_ref) <= 1e-12
     assert rel(sim.active_forces(), A_ref) <= 1e-12
+
+
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_parallel_kernel_at_large_n_matches_tree_reference(model):
+    """96 x 96 > PARALLEL_MIN_N: the multi-threaded branch of the fused kernel."""
+    from disk_reference import tree_forces
+
+    from openactive.particles.forces import PARALLEL_MIN_N
+
+    sim = openactive.Simulation(openactive.Scene(model=model, n_x=96, n_y=96, f=0.1, seed=8))
+    assert sim.scene.n >= PARALLEL_MIN_N
+    rng = np.random.default_rng(8)
+    pos = sim.state().positions + rng.normal(0, 0.3, (sim.scene.n, 2))
+    theta = rng.uniform(0, 2 * np.pi, sim.scene.n)
+    sim.set_positions(pos)
+    sim.set_angles(theta)
+    F_ref, A_ref = tree_forces(pos, theta, sim.state().box, model, 0.1)
+    assert rel(sim.interaction_forces(), F_ref) <= 1e-12
+    assert rel(sim.active_forces(), A_ref) <= 1e-12
