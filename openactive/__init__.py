@@ -2,6 +2,12 @@
 (action–reaction) and particle-wise active forces. The science is in SPEC.md; units in
 ``openactive/units.py``."""
 
+import os
+
+# OpenMP threads that spin while they wait (the default) slow a 2-core machine tenfold when
+# OpenMM's threads or another process hold a core; waiting passively costs microseconds.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from openactive.errors import NotComputedError, SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.scene import Scene

@@ -108,17 +108,24 @@ class Simulation:
     def state(self) -> Frame:
         """The current :class:`~openactive.frame.Frame` (positions unwrapped, float64)."""
         e = self.engine
-        angles = e.angles() if hasattr(e, "angles") else None
-        vertices = e.vertices() if hasattr(e, "vertices") else None
+        angles = e.angles() if self.scene.model in PARTICLE_MODELS else None
+        vertices = e.vertices() if self.scene.model in VERTEX_MODELS else None
         return Frame(positions=e.positions(), angles=angles, vertices=vertices,
                      box=tuple(float(v) for v in e.box), time=e.time, step_count=e.step_count)
 
     def set_positions(self, positions: np.ndarray) -> None:
-        """Set ``(N, 2)`` positions [length] (disks, lattice)."""
+        """Set ``(N, 2)`` positions [length] (disk models; use :meth:`set_vertices` for
+        tissues)."""
+        if not hasattr(self.engine, "set_positions"):
+            raise SimulationError(f"model {self.scene.model!r} cannot set positions directly"
+                                  + ("; use set_vertices" if self.scene.model in VERTEX_MODELS
+                                     else ""))
         self.engine.set_positions(positions)
 
     def set_angles(self, angles: np.ndarray) -> None:
-        """Set ``(N,)`` orientations [rad] (disk models and SPVM)."""
+        """Set ``(N,)`` orientations [rad] (disk models)."""
+        if self.scene.model not in PARTICLE_MODELS:
+            raise SimulationError(f"model {self.scene.model!r} has no particle angles")
         self.engine.set_angles(angles)
 
     def set_vertices(self, vertices: np.ndarray) -> None:

@@ -1,0 +1,59 @@
+"""Area and perimeter elasticity of the vertex model (SPEC §2).
+
+    U = sum_i [ k/(2 A0) (A_i - A0)^2 + k/2 (P_i - P0)^2 ],   P0 = s0 sqrt(A0),
+
+in reduced units sqrt(A0) = 1, k A0 = 1 [energy]. The force on vertex mu is the analytic
+gradient, summed over the three cells i around mu (neighbours prev/next of mu in cell i,
+anticlockwise):
+
+    -dU/dr_mu = -sum_i [ k/A0 (A_i - A0) dA_i/dr_mu + k (P_i - P0) dP_i/dr_mu ],
+    dA_i/dr_mu = (1/2) (y_next - y_prev, x_prev - x_next),
+    dP_i/dr_mu = (r_mu - r_prev)/|r_mu - r_prev| + (r_mu - r_next)/|r_mu - r_next|.
+
+References: R. Farhadifar et al., Curr. Biol. 17, 2095 (2007); D. Bi, J. H. Lopez,
+J. M. Schwarz, M. L. Manning, Nat. Phys. 11, 1074 (2015) (rigidity below s0 ~ 3.81).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from openactive.vertex import _kernels as K
+from openactive.vertex.mesh import Mesh
+
+
+def _fpar(mesh: Mesh, k: float, A0: float, s0: float) -> np.ndarray:
+    fpar = np.zeros(K.N_FPAR)
+    fpar[K.F_LX], fpar[K.F_LY] = mesh.box
+    fpar[K.F_KA] = k / A0
+    fpar[K.F_A0] = A0
+    fpar[K.F_KP] = k
+    fpar[K.F_P0] = s0 * np.sqrt(A0)
+    return fpar
+
+
+def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = 3.72) -> float:
+    """Elastic energy U [energy] of the tiling.
+
+    Args:
+        mesh: the tiling.
+        k: area and perimeter stiffness [energy / length^2]; default 1.
+        A0: preferred area [length^2]; default 1.
+        s0: target shape index P0/sqrt(A0); default 3.72.
+    """
+    A, P, _, _ = K.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
+    return float(K.energy(A, P, k / A0, A0, k, s0 * np.sqrt(A0)))
+
+
+def interaction_forces(mesh: Mesh, k: float = 1.0, A0: float = 1.0,
+                       s0: float = 3.72) -> np.ndarray:
+    """Analytic forces ``-dU/dr`` on the vertices, ``(V, 2) numpy.ndarray`` [energy/length].
+
+    Args are those of :func:`energy`. The forces add up to zero (translation invariance).
+    """
+    A, P, _, _ = K.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
+    fpar = _fpar(mesh, k, A0, s0)
+    f_int, _ = K.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
+                        mesh.vertex_edges, A, P, fpar, K.MODEL_SPVM, np.zeros(0),
+                        np.zeros(mesh.n_vertices))
+    return f_int
