@@ -4,12 +4,21 @@ Every integrator here steps
 
     zeta dr_mu/dt = F_mu + lambda_mu,        dtheta_mu/dt = sqrt(2 D_r) eta_mu
 
-with no translational noise. The angle lives in the per-DOF variable ``theta`` (its z
-component; the x and y components are unused), the positions keep z = 0 between steps, and the
-subclass says how the in-plane force ``F + lambda`` is evaluated (``_emit_force``).
+with no translational noise. The system is two-dimensional, so the z coordinate is free; what
+it carries depends on the force route (``route``):
+
+* ``"fused"`` (CPU, Reference): z_mu *is* theta_mu. Force group 0 is a ``PythonForce`` that
+  reads theta from z and returns F + lambda in-plane and exactly 0 along z, so one per-DOF
+  computation advances positions and angles together. (OpenMM's CPU platform evaluates a
+  per-DOF expression serially, ~20 ns per degree of freedom: the fewer, the faster.)
+* ``"kernel"`` (CUDA, OpenCL): z = 0 between steps and theta is the z component of the per-DOF
+  variable ``theta``; the subclass's ``_emit_kernel`` evaluates the in-plane force with
+  OpenMM's own kernels.
 
 Schemes (``scheme``):
-* ``"euler"``: Euler–Maruyama, r_{n+1} = r_n + dt/zeta G(r_n, theta_n), then theta_{n+1}.
+
+* ``"euler"``: Euler–Maruyama, r_{n+1} = r_n + dt/zeta G(r_n, theta_n), theta_{n+1} =
+  theta_n + sqrt(2 D_r dt) xi_n.
 * ``"heun"``: stochastic Heun (predictor–corrector) for the positions,
   r* = r_n + dt/zeta G(r_n, theta_n),
   r_{n+1} = r_n + dt/(2 zeta) [G(r_n, theta_n) + G(r*, theta_{n+1})];
@@ -29,9 +38,12 @@ SCHEMES = ("euler", "heun")
 #: ``"kernel"``: OpenMM's own kernels only (CUDA, OpenCL; no host copies per step).
 ROUTES = ("fused", "kernel")
 
+F0 = f"f{INTERACTION_GROUP}"
+KICK = "sqrt(2*D_r*dt)*gaussian"
+
 
 class OverdampedActiveIntegrator(openmm.CustomIntegrator):
-    """Base class: builds the program in ``__init__`` from ``_emit_force``.
+    """Base class: builds the program in ``__init__``.
 
     Args:
         dt: time step [time], > 0.
@@ -61,48 +73,56 @@ class OverdampedActiveIntegrator(openmm.CustomIntegrator):
         self.scheme = scheme
         self.addGlobalVariable("mobility", 1.0 / zeta)
         self.addGlobalVariable("D_r", D_r)
+        self.addPerDofVariable("mz", 0.0)  # (0, 0, 1): set by set_masks()
+        if route == "fused":
+            self._build_fused()
+        else:
+            self._build_kernel()
+
+    def _build_fused(self) -> None:
+        """Angles in z; the fused force has no z-component."""
+        if self.scheme == "euler":
+            self.addComputePerDof("x", f"x + dt*mobility*{F0} + mz*{KICK}")
+            return
+        self.addPerDofVariable("x0", 0.0)
+        self.addPerDofVariable("g", 0.0)
+        self.addComputePerDof("x0", "x")
+        self.addComputePerDof("g", F0)
+        self.addComputePerDof("x", f"x0 + dt*mobility*g + mz*{KICK}")
+        # corrector; mz*(x - x0) carries theta_{n+1} - theta_n over from the predictor
+        self.addComputePerDof("x", f"x0 + 0.5*dt*mobility*(g + {F0}) + mz*(x - x0)")
+
+    def _build_kernel(self) -> None:
+        """Angles in the per-DOF variable ``theta``; z = 0 between force evaluations."""
         self.addPerDofVariable("theta", 0.0)
         self.addPerDofVariable("mxy", 1.0)  # (1, 1, 0): set by set_masks()
-        self.addPerDofVariable("mz", 0.0)  # (0, 0, 1)
         self.addPerDofVariable("g", 0.0)
         self._declare()
-        if scheme == "euler":
-            self._emit_force("g")
+        if self.scheme == "euler":
+            self._emit_kernel("g")
             self.addComputePerDof("x", "x + dt*mobility*g")
-            self.addComputePerDof("theta", "theta + sqrt(2*D_r*dt)*gaussian")
+            self.addComputePerDof("theta", f"theta + {KICK}")
         else:
             self.addPerDofVariable("x0", 0.0)
             self.addPerDofVariable("g2", 0.0)
             self.addComputePerDof("x0", "x")
-            self._emit_force("g")
-            self.addComputePerDof("theta", "theta + sqrt(2*D_r*dt)*gaussian")
+            self._emit_kernel("g")
+            self.addComputePerDof("theta", f"theta + {KICK}")
             self.addComputePerDof("x", "x0 + dt*mobility*g")
-            self._emit_force("g2")
+            self._emit_kernel("g2")
             self.addComputePerDof("x", "x0 + 0.5*dt*mobility*(g + g2)")
 
     def set_masks(self, n: int) -> None:
         """Fill the constant mask variables for ``n`` particles (call once per Context)."""
-        self.setPerDofVariableByName("mxy", [openmm.Vec3(1.0, 1.0, 0.0)] * n)
         self.setPerDofVariableByName("mz", [openmm.Vec3(0.0, 0.0, 1.0)] * n)
+        if self.route == "kernel":
+            self.setPerDofVariableByName("mxy", [openmm.Vec3(1.0, 1.0, 0.0)] * n)
 
-    # subclass hooks -------------------------------------------------------------------------
+    # subclass hooks (kernel route) ------------------------------------------------------------
     def _declare(self) -> None:
-        """Add the variables the force program needs."""
-
-    def _emit_force(self, target: str) -> None:
-        """Add computations that store the in-plane force G = F + lambda at the current
-        positions (z = 0) and angles into per-DOF ``target``, leaving z = 0."""
-        if self.route == "fused":
-            self._emit_fused(target)
-        else:
-            self._emit_kernel(target)
-
-    def _emit_fused(self, target: str) -> None:
-        """Fused route: group 0 is a ``PythonForce`` that reads theta from z."""
-        self.addComputePerDof("x", "x + theta*mz")
-        self.addComputePerDof(target, f"f{INTERACTION_GROUP}*mxy")
-        self.addComputePerDof("x", "x*mxy")
+        """Add the variables the kernel-route force program needs."""
 
     def _emit_kernel(self, target: str) -> None:
-        """Kernel route: forces evaluated by OpenMM's own kernels (subclass-specific)."""
+        """Add computations that store the in-plane force G = F + lambda at the current
+        positions (z = 0) and angles into per-DOF ``target``, leaving z = 0."""
         raise NotImplementedError

@@ -15,9 +15,9 @@ from openactive.particles.forces import INTERACTION_GROUP
 class ActiveBrownianIntegrator(OverdampedActiveIntegrator):
     """``CustomIntegrator`` for ABP.
 
-    Fused route: group 0 returns repulsion + f u(theta) from z = theta. Kernel route: group 0 is
-    the repulsion alone and the drive ``f_self * (cos theta, sin theta, 0)`` is a vector
-    expression of the program.
+    Fused route: group 0 returns repulsion + f u(theta), reading theta from z. Kernel route:
+    group 0 is the repulsion alone and the drive ``f_self * (cos theta, sin theta, 0)`` is a
+    vector expression of the program.
 
     Args:
         dt: time step [time]. zeta: friction [energy time/length^2]. D_r: rotational diffusion

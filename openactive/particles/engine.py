@@ -1,9 +1,10 @@
 """ParticleEngine: an OpenMM Context running a disk model (SPEC §1) behind the engine protocol
 that :class:`~openactive.Simulation` drives (step, state, forces, exact get/set_state).
 
-Between steps every particle sits at z = 0 and theta_mu is the z component of the integrator's
-per-DOF variable ``theta`` (see ``integrators/``). Positions are never wrapped, so they are
-the unwrapped trajectory.
+Where theta lives depends on the route (``integrators/_overdamped.py``): on the fused route it
+is the z coordinate of the Context's positions; on the kernel route z = 0 and theta is the z
+component of the integrator's per-DOF variable ``theta``. Positions are never wrapped, so they
+are the unwrapped trajectory.
 """
 
 from __future__ import annotations
@@ -74,6 +75,7 @@ class ParticleEngine:
         self.integrator.setRandomNumberSeed(scene.seed + 1)  # OpenMM treats 0 as "random"
         self._claim(fresh=True)
         self.context = self._make_context()
+        self.context.setPositions(np.zeros((self.n, 3)))
         self.integrator.set_masks(self.n)
         rng = np.random.default_rng(scene.seed)
         if scene.initial == "lattice":
@@ -149,12 +151,17 @@ class ParticleEngine:
     def time(self) -> float:
         return float(self.step_count * self.scene.dt)
 
+    def _xyz(self) -> np.ndarray:
+        return strip(self.context.getState(getPositions=True).getPositions(asNumpy=True))
+
     def positions(self) -> np.ndarray:
         """``(N, 2)`` unwrapped positions [length], float64."""
-        return strip(self.context.getState(getPositions=True).getPositions(asNumpy=True))[:, :2]
+        return self._xyz()[:, :2].copy()
 
     def angles(self) -> np.ndarray:
         """``(N,)`` orientations theta_mu [rad] (not folded into [0, 2 pi))."""
+        if self.route == "fused":
+            return self._xyz()[:, 2].copy()
         return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
 
     def vertices(self) -> None:
@@ -173,6 +180,8 @@ class ParticleEngine:
                              f"{positions.shape}")
         xyz = np.zeros((self.n, 3))
         xyz[:, :2] = positions
+        if self.route == "fused":
+            xyz[:, 2] = self._xyz()[:, 2]
         self._claim()
         self.context.setPositions(xyz)
 
@@ -182,9 +191,14 @@ class ParticleEngine:
         if angles.shape != (self.n,) or not np.all(np.isfinite(angles)):
             raise ValueError(f"angles must be a finite ({self.n},) array, got shape "
                              f"{angles.shape}")
+        self._claim()
+        if self.route == "fused":
+            xyz = self._xyz()
+            xyz[:, 2] = angles
+            self.context.setPositions(xyz)
+            return
         theta = np.zeros((self.n, 3))
         theta[:, 2] = angles
-        self._claim()
         self.integrator.setPerDofVariableByName("theta", [openmm.Vec3(*t) for t in theta])
 
     # ---------------------------------------------------------------------------- forces

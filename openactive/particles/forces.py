@@ -91,8 +91,7 @@ class FusedDiskForce:
         self.box = (float(Lx), float(Ly))
 
     def __call__(self, state: openmm.State) -> tuple[float, np.ndarray]:
-        pos = strip(state.getPositions(asNumpy=True))
-        return self.evaluate(pos[:, :2], pos[:, 2])
+        return self._forces(strip(state.getPositions(asNumpy=True)), True, True)
 
     def evaluate(self, positions: np.ndarray, angles: np.ndarray, interaction: bool = True,
                  active: bool = True) -> tuple[float, np.ndarray]:
@@ -101,17 +100,18 @@ class FusedDiskForce:
         pos = np.empty((positions.shape[0], 3))
         pos[:, :2] = positions
         pos[:, 2] = angles
+        return self._forces(pos, interaction, active)
+
+    def _forces(self, pos: np.ndarray, interaction: bool, active: bool
+                ) -> tuple[float, np.ndarray]:
         k = self.k if interaction else 0.0
         f_self = self.f_self if active else 0.0
         f_pair = self.f_pair if active else 0.0
         rc = max(self.D, self.Dp if f_pair != 0.0 else 0.0)
         out = np.zeros((pos.shape[0], 3))
         kernel = _fused_parallel if pos.shape[0] >= PARALLEL_MIN_N else _fused_serial
-        energy = kernel(pos, self.box[0], self.box[1], self.D, k, self.pair_energy, f_pair,
-                        self.Dp, rc, out)
-        if f_self != 0.0:
-            out[:, 0] += f_self * np.cos(angles)
-            out[:, 1] += f_self * np.sin(angles)
+        energy = kernel(np.ascontiguousarray(pos), self.box[0], self.box[1], self.D, k,
+                        self.pair_energy, f_pair, f_self, self.Dp, rc, out)
         return energy, out
 
 
@@ -136,9 +136,10 @@ def _pair(dx, dy, D, k, c, f, Dp, ci, si, cj, sj):  # pragma: no cover - numba
     return fx, fy, e
 
 
-def _fused_kernel_body(pos, Lx, Ly, D, k, c, f, Dp, rc, out):  # pragma: no cover - numba
-    """Sum of pair forces on every particle; cell list (cells >= rc, >= 3 per side) or, for small
-    boxes, all pairs with the minimum image. Each particle sums its own pairs (no write races)."""
+def _fused_kernel_body(pos, Lx, Ly, D, k, c, f, f_self, Dp, rc, out):  # pragma: no cover
+    """Sum of pair forces on every particle plus f_self u(theta); cell list (cells >= rc,
+    >= 3 per side) or, for small boxes, all pairs with the minimum image. Each particle sums
+    its own pairs (no write races)."""
     n = pos.shape[0]
     cth = np.cos(pos[:, 2])
     sth = np.sin(pos[:, 2])
@@ -162,8 +163,8 @@ def _fused_kernel_body(pos, Lx, Ly, D, k, c, f, Dp, rc, out):  # pragma: no cove
                 ax += fx
                 ay += fy
                 energy[i] += 0.5 * e
-            out[i, 0] = ax
-            out[i, 1] = ay
+            out[i, 0] = ax + f_self * cth[i]
+            out[i, 1] = ay + f_self * sth[i]
         return energy.sum()
     # counting sort of the particles by cell
     cell_of = np.empty(n, dtype=np.int64)
@@ -218,8 +219,8 @@ def _fused_kernel_body(pos, Lx, Ly, D, k, c, f, Dp, rc, out):  # pragma: no cove
                     ax += fx
                     ay += fy
                     ei += e
-        out[i, 0] = ax
-        out[i, 1] = ay
+        out[i, 0] = ax + f_self * cth[i]
+        out[i, 1] = ay + f_self * sth[i]
         energy[i] = 0.5 * ei
     return energy.sum()
 
