@@ -1,0 +1,446 @@
+"""Exact simulation of the harmonic triangular lattice of SPEC §3, mode by mode in Fourier space.
+
+Equation of motion (SPEC §3)::
+
+    zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i
+
+on the n_x x n_y triangular lattice of :func:`openactive.particles.initial.triangular_lattice`
+(site ``i = row * n_x + col``), periodic, driven by OU stress noise, OU force noise or white
+FDT noise (conventions: :mod:`openactive.theory.lattice`). With
+``u_q = sum_i exp(-i q . r_i^0) u_i`` every mode obeys the linear SDE
+
+    du_q/dt = -Gamma_q u_q + y_q,    Gamma_q = k Q^2 / (zeta + gamma Q^2),
+    y_q = lambda_q / (zeta + gamma Q^2),
+
+with ``y_q`` an OU process (stress, force) or white noise (fdt). The pair ``(u_q, y_q)`` is
+advanced by its exact discrete-time update (Gaussian transition of a linear SDE, no
+time-step error), so ``dt`` sets only the output cadence; the noise increments come from
+Fourier transforms of real white-noise fields, which gives them the Hermitian symmetry of a
+real field for free. Cost per step: a handful of FFTs of N points; N = 10^6 is routine.
+"""
+
+from __future__ import annotations
+
+import json
+from math import factorial
+
+import numpy as np
+from scipy.special import gammainc
+
+from openactive.particles.initial import triangular_lattice
+from openactive.theory.lattice import (
+    NOISES,
+    _kernel_from_angles,
+    lattice_spectrum,
+    mode_angles,
+)
+
+__all__ = ["LatticeEngine", "ou_driven_update", "white_update"]
+
+_STATE_KEYS = ("u_q", "y_q", "rng_state", "time", "step", "params")
+_STARTS = ("lattice", "stationary")
+_IN_USE = {
+    "stress": ("sigma", "tau", "k", "zeta", "gamma"),
+    "force": ("f", "tau", "k", "zeta", "gamma"),
+    "fdt": ("T1", "T2", "k", "zeta", "gamma"),
+}
+
+
+def _g(x: np.ndarray) -> np.ndarray:
+    """``(1 - exp(-x)) / x`` for x >= 0, with g(0) = 1 (stable)."""
+    x = np.asarray(x, dtype=np.float64)
+    safe = np.where(x > 0, x, 1.0)
+    return np.where(x > 0, -np.expm1(-safe) / safe, 1.0)
+
+
+def _moment(n: int, c: np.ndarray, h: float) -> np.ndarray:
+    """``M_n(c) = int_0^h r^n exp(-c r) dr`` for c > 0, stable for any c h."""
+    x = c * h
+    small = x < 1e-3
+    xs = np.where(small, 1.0, x)
+    # series h^(n+1) sum_j (-x)^j / (j! (n + j + 1)), five terms: error < x^5 / 120
+    series = sum((-x) ** j / (factorial(j) * (n + j + 1)) for j in range(5))
+    big = factorial(n) * gammainc(n + 1, xs) / xs ** (n + 1)
+    return h ** (n + 1) * np.where(small, series, big)
+
+
+def ou_driven_update(rate: np.ndarray, nu: float, h: float) -> dict[str, np.ndarray]:
+    """Exact transition of ``dx = (-rate x + y) dt`` with ``y`` an OU process of rate ``nu``.
+
+    ``dy = -nu y dt + sqrt(2 nu s^2) dW`` (stationary variance s^2). Over a time h::
+
+        y(h) = e^{-nu h} y + n_y,   x(h) = e^{-rate h} x + phi y + n_x,
+        phi = int_0^h e^{-rate (h-t)} e^{-nu t} dt,
+        Var n_y = s^2 (1 - e^{-2 nu h}),  Cov(n_x, n_y) = 2 nu s^2 I1,  Var n_x = 2 nu s^2 I2,
+        I1 = int_0^h psi(r) e^{-nu r} dr,  I2 = int_0^h psi(r)^2 dr,  psi(r) = phi with h -> r.
+
+    Everything is evaluated without cancellation: for well-separated rates through
+    ``E(a) = int_0^h e^{-a r} dr`` (I1 = [E(2 nu) - E(rate + nu)] / (rate - nu),
+    I2 = [E(2 nu) - 2 E(rate + nu) + E(2 rate)] / (rate - nu)^2, relative error < 1e-11), and
+    when ``|rate - nu| min(h, 1/(rate + nu)) <= 0.01`` through their series in ``rate - nu``
+    whose coefficients are the moments ``int_0^h r^n e^{-(rate + nu) r} dr``.
+
+    Args:
+        rate: ``(...)`` relaxation rates >= 0 [1/time].
+        nu: noise decay rate 1/tau > 0 [1/time].
+        h: time step [time] > 0.
+
+    Returns:
+        dict with ``ex, ey, phi`` and the noise covariance per unit s^2: ``qyy, qxy, qxx``.
+    """
+    rate = np.atleast_1d(np.asarray(rate, dtype=np.float64))
+    c = rate + nu
+    delta = rate - nu
+    rho = np.abs(delta) * np.minimum(h, 1.0 / c)
+    series = rho <= 0.01
+
+    def E(arg):
+        return h * _g(arg * h)
+
+    d_safe = np.where(series, 1.0, delta)
+    I1 = (E(2 * nu) - E(c)) / d_safe
+    I2 = (E(2 * nu) - 2 * E(c) + E(2 * rate)) / d_safe**2
+    if np.any(series):
+        cs, ds = c[series], delta[series]
+        I1[series] = sum(ds**j / factorial(j + 1) * _moment(j + 1, cs, h) for j in range(9))
+        I2[series] = sum(
+            2 * ds ** (2 * j) / factorial(2 * j + 2) * _moment(2 * j + 2, cs, h) for j in range(5)
+        )
+    m = np.minimum(rate, nu)
+    phi = h * np.exp(-m * h) * _g(np.abs(delta) * h)
+    return {
+        "ex": np.exp(-rate * h),
+        "ey": np.full_like(rate, np.exp(-nu * h)),
+        "phi": phi,
+        "qyy": np.full_like(rate, -np.expm1(-2 * nu * h)),
+        "qxy": 2 * nu * I1,
+        "qxx": 2 * nu * I2,
+    }
+
+
+def white_update(rate: np.ndarray, h: float) -> dict[str, np.ndarray]:
+    """Exact transition of ``dx = -rate x dt + sqrt(D) dW``: ``x(h) = e^{-rate h} x + n``,
+    ``Var n = D int_0^h e^{-2 rate r} dr = D h g(2 rate h)``; returns ``ex`` and ``q`` (per D)."""
+    rate = np.asarray(rate, dtype=np.float64)
+    return {"ex": np.exp(-rate * h), "q": h * _g(2 * rate * h)}
+
+
+def _check_int(name: str, value, low: int, even: bool = False) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise ValueError(
+            f"{name} must be an integer >= {low}{' and even' if even else ''}, got {value!r}"
+        )
+    if even and value % 2:
+        raise ValueError(f"{name} must be an even integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _check_float(name: str, value, *, positive: bool) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if isinstance(value, bool) or not np.isfinite(v) or (v <= 0 if positive else v < 0):
+        rng = "> 0" if positive else ">= 0"
+        raise ValueError(f"{name} must be a finite number {rng}, got {value!r}")
+    return v
+
+
+class LatticeEngine:
+    """The harmonic triangular lattice of SPEC §3, simulated exactly in Fourier space.
+
+    ``zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i`` (SPEC §3; noise conventions in
+    :mod:`openactive.theory.lattice`, whose :func:`~openactive.theory.lattice_spectrum` is the
+    stationary spectrum this engine samples). Positions ``r0 + u`` are unwrapped; the q = 0
+    mode (centre of mass) is simulated too: it random-walks under force noise and under T1,
+    and stays put under stress noise and T2.
+
+    Args:
+        n_x: columns, integer >= 2.
+        n_y: rows, even integer >= 2 (N = n_x n_y sites).
+        noise: ``"stress"`` | ``"force"`` | ``"fdt"``.
+        sigma: link-stress amplitude [energy/length], >= 0 (stress noise only; default 0).
+        f: site-force amplitude [energy/length], >= 0 (force noise only; default 0).
+        tau: OU correlation time [time], > 0 (stress and force noise; default 25).
+        k: spring constant [energy/length^2], > 0 (default 1).
+        zeta: particle friction, > 0 (default 1).
+        gamma: pair friction, >= 0 (default 0).
+        T1: particle white-noise temperature kB T1 [energy], >= 0 (fdt only; default 0).
+        T2: link white-noise temperature kB T2 [energy], >= 0 (fdt only; default 0).
+        dt: output interval [time], > 0; the update is exact for any dt.
+        a: lattice spacing [length], > 0 (default 1).
+        seed: integer >= 0 seeding ``numpy.random.default_rng`` (PCG64).
+        start: ``"lattice"`` (default: u = 0, OU noise drawn from its stationary law, like the
+            random initial angles of ABP) or ``"stationary"`` (every mode with Gamma_q > 0 drawn
+            from its exact stationary law, so a run needs no equilibration).
+
+    Parameters of the other noise kinds (e.g. ``f`` and ``T1`` with ``noise="stress"``; ``tau``
+    with ``"fdt"``) are validated but have no effect; :meth:`conventions` lists the ones in use.
+    """
+
+    def __init__(
+        self,
+        *,
+        n_x: int,
+        n_y: int,
+        noise: str,
+        sigma: float = 0.0,
+        f: float = 0.0,
+        tau: float = 25.0,
+        k: float = 1.0,
+        zeta: float = 1.0,
+        gamma: float = 0.0,
+        T1: float = 0.0,
+        T2: float = 0.0,
+        dt: float,
+        a: float = 1.0,
+        seed: int,
+        start: str = "lattice",
+    ) -> None:
+        self._n_x = _check_int("n_x", n_x, 2)
+        self._n_y = _check_int("n_y", n_y, 2, even=True)
+        if noise not in NOISES:
+            raise ValueError(f"noise must be one of {NOISES}, got {noise!r}")
+        if start not in _STARTS:
+            raise ValueError(f"start must be one of {_STARTS}, got {start!r}")
+        self._noise = noise
+        self._start = start
+        p = {
+            "sigma": _check_float("sigma", sigma, positive=False),
+            "f": _check_float("f", f, positive=False),
+            "tau": _check_float("tau", tau, positive=True),
+            "k": _check_float("k", k, positive=True),
+            "zeta": _check_float("zeta", zeta, positive=True),
+            "gamma": _check_float("gamma", gamma, positive=False),
+            "T1": _check_float("T1", T1, positive=False),
+            "T2": _check_float("T2", T2, positive=False),
+        }
+        self._p = p
+        self._dt = _check_float("dt", dt, positive=True)
+        self._a = _check_float("a", a, positive=True)
+        self._seed = _check_int("seed", seed, 0)
+        self._rng = np.random.default_rng(self._seed)
+        self._r0, box = triangular_lattice(self._n_x, self._n_y, self._a)
+        self._box = (float(box[0]), float(box[1]))
+        self._n_xr = self._n_x // 2 + 1
+        parity = np.arange(self._n_y) % 2
+        m = np.arange(self._n_xr)
+        self._phase = np.exp(-1j * np.pi * np.outer(parity, m) / self._n_x)
+        self._Q2 = _kernel_from_angles(*mode_angles(self._n_x, self._n_y, half=True))
+        self._setup_coefficients()
+        self._step = 0
+        self._cache_step = -1
+        self._cache_u: np.ndarray | None = None
+        self._initialise()
+
+    # --- Fourier transforms over the site grid (phase e^{-i q.r0} of the staggered rows) ---
+    def _forward(self, w: np.ndarray) -> np.ndarray:
+        """Real fields ``(..., n_y, n_x)`` -> modes ``(..., n_y, n_x//2+1)``,
+        ``w_q = sum_i exp(-i q . (r_i^0 - r_0^0)) w_i``."""
+        return np.fft.fft(np.fft.rfft(w, axis=-1) * self._phase, axis=-2)
+
+    def _inverse(self, W: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`_forward` (real output, ``(..., n_y, n_x)``)."""
+        return np.fft.irfft(np.fft.ifft(W, axis=-2) * np.conj(self._phase), n=self._n_x, axis=-1)
+
+    def _noise_fields(self, count: int) -> np.ndarray:
+        """``count`` independent unit white-noise fields per component, in Fourier space:
+        ``(count, 2, n_y, n_x//2+1)`` complex with ``<|z_q|^2> = N``."""
+        w = self._rng.standard_normal((count, 2, self._n_y, self._n_x))
+        return self._forward(w)
+
+    def _setup_coefficients(self) -> None:
+        p, Q2, h = self._p, self._Q2, self._dt
+        zeta_eff = p["zeta"] + p["gamma"] * Q2
+        self._rate = p["k"] * Q2 / zeta_eff
+        if self._noise in ("stress", "force"):
+            if self._noise == "stress":
+                s2 = p["sigma"] ** 2 * Q2 / (2 * self._a**2 * zeta_eff**2)
+            else:
+                s2 = p["f"] ** 2 / (2 * zeta_eff**2)
+            self._s2 = s2
+            nu = 1.0 / p["tau"]
+            c = ou_driven_update(self._rate, nu, h)
+            l_yy = np.sqrt(s2 * c["qyy"])
+            l_xy = np.sqrt(s2) * c["qxy"] / np.sqrt(c["qyy"])
+            l_xx = np.sqrt(s2 * np.maximum(c["qxx"] - c["qxy"] ** 2 / c["qyy"], 0.0))
+            self._coef = {
+                "ex": c["ex"], "ey": c["ey"], "phi": c["phi"],
+                "l_yy": l_yy, "l_xy": l_xy, "l_xx": l_xx,
+            }  # fmt: skip
+        else:
+            # per-component noise intensity (convention of theory.lattice: totals over x, y)
+            D = (p["T1"] * p["zeta"] + p["T2"] * p["gamma"] * Q2) / zeta_eff**2
+            self._D = D
+            c = white_update(self._rate, h)
+            self._coef = {"ex": c["ex"], "l": np.sqrt(D * c["q"])}
+
+    def _initialise(self) -> None:
+        shape = (2, self._n_y, self._n_xr)
+        self._u = np.zeros(shape, dtype=np.complex128)
+        moving = self._rate > 0
+        rate = np.where(moving, self._rate, 1.0)
+        if self._noise in ("stress", "force"):
+            z = self._noise_fields(2)
+            nu = 1.0 / self._p["tau"]
+            s = np.sqrt(self._s2)
+            self._y = s * z[1]
+            if self._start == "stationary":
+                a_xy = np.where(moving, s / (rate + nu), 0.0)
+                a_xx = np.where(moving, s * np.sqrt(nu / rate) / (rate + nu), 0.0)
+                self._u = a_xy * z[1] + a_xx * z[0]
+        else:
+            self._y = np.zeros((0,), dtype=np.complex128)
+            if self._start == "stationary":
+                z = self._noise_fields(1)
+                self._u = np.where(moving, np.sqrt(self._D / (2 * rate)), 0.0) * z[0]
+
+    # --- public surface ---
+    @property
+    def time(self) -> float:
+        """Simulated time [time] = step_count * dt."""
+        return self._step * self._dt
+
+    @property
+    def step_count(self) -> int:
+        """Number of steps taken."""
+        return self._step
+
+    @property
+    def box(self) -> tuple[float, float]:
+        """``(Lx, Ly)`` [length]."""
+        return self._box
+
+    @property
+    def dt(self) -> float:
+        """Output interval [time]."""
+        return self._dt
+
+    @property
+    def n_particles(self) -> int:
+        """N = n_x n_y."""
+        return self._n_x * self._n_y
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` intervals of ``dt``, each by the exact update (so the realisation does
+        not depend on how the steps are grouped into calls)."""
+        n = _check_int("n", n, 0)
+        c = self._coef
+        for _ in range(n):
+            if self._noise in ("stress", "force"):
+                z = self._noise_fields(2)
+                u = c["ex"] * self._u + c["phi"] * self._y + c["l_xy"] * z[1] + c["l_xx"] * z[0]
+                self._y = c["ey"] * self._y + c["l_yy"] * z[1]
+                self._u = u
+            else:
+                z = self._noise_fields(1)
+                self._u = c["ex"] * self._u + c["l"] * z[0]
+            self._step += 1
+
+    def displacements(self) -> np.ndarray:
+        """``(N, 2) numpy.ndarray`` u_i [length] (centre-of-mass motion included)."""
+        if self._cache_step != self._step or self._cache_u is None:
+            u = self._inverse(self._u)
+            self._cache_u = np.ascontiguousarray(u.reshape(2, -1).T)
+            self._cache_step = self._step
+        return self._cache_u.copy()
+
+    def positions(self) -> np.ndarray:
+        """``(N, 2) numpy.ndarray`` unwrapped positions r_i^0 + u_i [length]."""
+        return self._r0 + self.displacements()
+
+    def reference(self) -> np.ndarray:
+        """``(N, 2) numpy.ndarray`` lattice sites r_i^0 [length] (``triangular_lattice``)."""
+        return self._r0.copy()
+
+    def spectrum(self) -> np.ndarray:
+        """The stationary ``<|u_q|^2>/N`` this engine samples, on its mode grid
+        ``(n_y, n_x//2+1)`` (index [n, m] of :func:`~openactive.theory.lattice_wavevectors`
+        with ``half=True``); from :func:`~openactive.theory.lattice_spectrum`."""
+        from openactive.theory.lattice import lattice_wavevectors
+
+        q = lattice_wavevectors(self._n_x, self._n_y, self._a, half=True)
+        return lattice_spectrum(q, self._a, self._noise, **self._p)
+
+    def _params_json(self) -> str:
+        return json.dumps(
+            {
+                "n_x": self._n_x, "n_y": self._n_y, "noise": self._noise, "dt": self._dt,
+                "a": self._a, "seed": self._seed, "start": self._start, **self._p,
+            },
+            sort_keys=True,
+        )  # fmt: skip
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Exact state: mode amplitudes ``u_q``, OU noise modes ``y_q`` (empty for fdt), the
+        PCG64 state as a 0-d JSON string array, ``time``, ``step`` and the parameters (JSON).
+        :meth:`set_state` of it continues bit-identically."""
+        return {
+            "u_q": self._u.copy(),
+            "y_q": self._y.copy(),
+            "rng_state": np.array(json.dumps(self._rng.bit_generator.state)),
+            "time": np.array(self.time, dtype=np.float64),
+            "step": np.array(self._step, dtype=np.int64),
+            "params": np.array(self._params_json()),
+        }
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore a :meth:`get_state` dict from an engine built with the same parameters
+        (the seed may differ: the generator state is restored). Raises ValueError on a
+        missing key, a shape mismatch or different parameters."""
+        missing = [key for key in _STATE_KEYS if key not in state]
+        if missing:
+            raise ValueError(f"state is missing {missing}; expected keys {_STATE_KEYS}")
+        mine = json.loads(self._params_json())
+        theirs = json.loads(str(np.asarray(state["params"])))
+        mine.pop("seed")
+        theirs.pop("seed", None)
+        if mine != theirs:
+            diff = {k: (theirs.get(k), mine.get(k)) for k in mine if theirs.get(k) != mine[k]}
+            raise ValueError(f"state was written with other parameters (state, engine): {diff}")
+        u = np.asarray(state["u_q"])
+        y = np.asarray(state["y_q"])
+        if u.shape != self._u.shape or y.shape != self._y.shape:
+            raise ValueError(
+                f"state arrays have shapes u_q {u.shape}, y_q {y.shape}; "
+                f"this engine needs {self._u.shape}, {self._y.shape}"
+            )
+        self._u = u.astype(np.complex128, copy=True)
+        self._y = y.astype(np.complex128, copy=True)
+        self._rng.bit_generator.state = json.loads(str(np.asarray(state["rng_state"])))
+        self._step = int(np.asarray(state["step"]))
+        self._cache_step = -1
+
+    def conventions(self) -> dict:
+        """The conventions of this run, for the metadata (plain JSON-able dict)."""
+        return {
+            "model": "lattice",
+            "equation": "zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i (SPEC §3)",
+            "noise": self._noise,
+            "noise_normalisation": {
+                "stress": "link OU stresses, <sigma.sigma> = sigma^2 a^-2 exp(-|t|/tau) per link",
+                "force": "site OU forces, <f.f> = f^2 exp(-|t|/tau) per site",
+                "fdt": "white noise, <xi.xi> = 2 T1 zeta per site + 2 T2 gamma per link "
+                "(sums over x, y: each Cartesian component is at temperature T/2)",
+            }[self._noise],
+            "dot_products": "sum over the two Cartesian components",
+            "kB": 1.0,
+            "fourier": "u_q = sum_i exp(-i q.r_i^0) u_i, q = (2 pi m/Lx, 2 pi n/Ly)",
+            "integrator": "exact Gaussian transition per Fourier mode; dt is the output interval",
+            "centre_of_mass": "q = 0 mode simulated (moves under force noise and T1)",
+            "start": self._start,
+            "parameters_in_use": list(_IN_USE[self._noise]),
+            "rng": "numpy PCG64, noise drawn as real white fields and Fourier transformed",
+            **{key: value for key, value in self._p.items()},
+            "a": self._a,
+            "dt": self._dt,
+        }
+
+    def __repr__(self) -> str:
+        p = self._p
+        return (
+            f"LatticeEngine(n_x={self._n_x}, n_y={self._n_y}, noise={self._noise!r}, "
+            f"sigma={p['sigma']!r}, f={p['f']!r}, tau={p['tau']!r}, k={p['k']!r}, "
+            f"zeta={p['zeta']!r}, gamma={p['gamma']!r}, T1={p['T1']!r}, T2={p['T2']!r}, "
+            f"dt={self._dt!r}, a={self._a!r}, seed={self._seed!r}, start={self._start!r})"
+        )
