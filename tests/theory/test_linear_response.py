@@ -200,10 +200,40 @@ def test_disk_arguments_are_checked():
         theory.DiskLinearResponse(16, 16, 0.01, 25.0, "abp", D_r=0.0)
 
 
-@pytest.mark.skip(reason="needs the particle engine (lead's issue): compare disk_u2 with "
-                  "a pABP/ABP run at f = 0.01, N = 1024 within 5%")  # fmt: skip
-def test_linear_response_vs_particle_simulation():  # pragma: no cover
-    pass
+def _simulated_u2(model: str, n: int, tau: float, T: float, dt: float = 0.02, f: float = 0.01,
+                  seed: int = 1) -> tuple[float, float]:
+    """<u^2> of an OpenMM run (centre of mass removed), sampled every 0.5 time units after a
+    burn-in of 10 tau, with the standard error from 20 blocks."""
+    import openactive
+
+    sim = openactive.Simulation(openactive.Scene(model=model, n_x=n, n_y=n, f=f, tau=tau,
+                                                 dt=dt, seed=seed))
+    ref = sim.engine.reference()
+    every = int(round(0.5 / dt))
+    sim.run(int(round(10 * tau / dt)))
+    values = []
+    for _ in range(int(T / 0.5)):
+        sim.run(every)
+        u = sim.state().positions - ref
+        u -= u.mean(axis=0)
+        values.append((u**2).sum(axis=1).mean())
+    values = np.asarray(values)
+    blocks = values[: len(values) // 20 * 20].reshape(20, -1).mean(axis=1)
+    return float(values.mean()), float(blocks.std(ddof=1) / np.sqrt(20))
+
+
+@pytest.mark.parametrize("model, n, T", [("pabp", 16, 500.0), ("abp", 8, 2000.0)])
+def test_linear_response_vs_particle_simulation(model, n, T):
+    """The fit-free prediction vs the nonlinear OpenMM model at f = 0.01, tau = 2 (short version;
+    N = 1024 and longer runs in benchmarks/linear_response.py). Measured here: pABP N = 256
+    ratio 1.000 +- 0.006, ABP N = 64 ratio 1.013 +- 0.023 (block errors). The issue's 5% bound
+    is >= 2 block errors for ABP and ~8 for pABP; the seed is fixed, so the check is
+    deterministic."""
+    tau = 2.0
+    predicted = theory.disk_u2(n, n, 0.01, tau, model=model)
+    measured, error = _simulated_u2(model, n, tau, T)
+    assert error < 0.025 * predicted  # the run is long enough for a 5% test to mean something
+    assert measured == pytest.approx(predicted, rel=0.05)
 
 
 # ----------------------------------------------------------------------------- vertex tiling
