@@ -542,3 +542,31 @@ def test_vertex_linear_response_vs_reference_simulation(validate, model):
     sim, err = u2.mean(), u2.std(ddof=1) / np.sqrt(len(u2))
     pred = theory.vertex_u2(4, 4, 5e-5, 5.0, model)
     assert abs(sim / pred - 1) < 0.05, (sim, err, pred)
+
+
+def _engine_tiling_u2(model: str, f: float, seed: int, t_run: float, t_burn: float = 2000.0):
+    """Time-averaged <u^2> of the cell centroids from the package's own VertexEngine."""
+    from openactive.vertex.engine import VertexEngine
+
+    eng = VertexEngine(model=model, n_x=4, n_y=4, f=f, tau=5.0, dt=0.01, seed=seed)
+    ref = eng.reference()
+    eng.step(int(t_burn / 0.01))
+    acc, count = 0.0, 0
+    for _ in range(int(t_run)):
+        eng.step(100)
+        u = eng.centroids() - ref
+        u -= u.mean(axis=0)
+        acc += float(np.mean(np.sum(u**2, axis=1)))
+        count += 1
+    return acc / count
+
+
+@pytest.mark.validate
+@pytest.mark.parametrize("model", ["jtvm", "spvm"])
+def test_vertex_linear_response_vs_vertex_engine(validate, model):
+    """vertex_u2 vs the package's VertexEngine (T1s on, mean force removed) at f = 5e-5,
+    4 x 4 cells, where the tiling is linear (see the test above): 8 seeds x 1e4 time units,
+    standard error ~2%: within 5%."""
+    u2 = np.array([_engine_tiling_u2(model, 5e-5, seed, 1e4) for seed in range(8)])
+    pred = theory.vertex_u2(4, 4, 5e-5, 5.0, model)
+    assert abs(u2.mean() / pred - 1) < 0.05, (u2.mean(), u2.std(ddof=1) / np.sqrt(8), pred)
