@@ -52,3 +52,14 @@ def test_analyze_command_writes_summary_and_figures(tmp_path, capsys):
     assert main(["analyze", str(tmp_path / "r"), "-q", "--what", "nonsense"]) == 2
     assert "nonsense" in capsys.readouterr().err
     assert main(["analyze", str(tmp_path / "missing"), "-q"]) == 2
+
+
+def test_partial_analysis_keeps_earlier_scalars(tmp_path):
+    scene = openactive.Scene(model="pabp", n_x=8, n_y=8, f=0.02, steps=200, output_every=50,
+                             checkpoint_every=200)
+    openactive.Simulation(scene, output=tmp_path / "r").run()
+    assert main(["analyze", str(tmp_path / "r"), "-q", "--what", "order"]) == 0
+    assert main(["analyze", str(tmp_path / "r"), "-q", "--what", "dynamics"]) == 0
+    summary = json.loads((tmp_path / "r" / "analysis" / "summary.json").read_text())
+    assert "Psi_6" in summary and "msd_final" in summary
+    assert any(f.endswith("snapshots.png") for f in summary["files"])

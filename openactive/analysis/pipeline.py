@@ -335,8 +335,21 @@ def analyze_run(
     summary_path = out / "summary.json"
     files.append(str(summary_path))
     summary["files"] = files
-    _write_text(summary_path, json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    return summary
+    # an analysis of some measurements keeps the scalars an earlier run wrote for the others
+    previous = _previous_summary(summary_path)
+    merged = {**previous, **summary,
+              "files": sorted(set(previous.get("files", [])) | set(files))}
+    _write_text(summary_path, json.dumps(merged, indent=2, sort_keys=True) + "\n")
+    return merged
+
+
+def _previous_summary(path: Path) -> dict:
+    """The summary an earlier ``analyze`` left in ``path`` (empty if none or unreadable)."""
+    try:
+        previous = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+    return previous if isinstance(previous, dict) else {}
 
 
 def _checked(traj, directory: Path) -> tuple[np.ndarray, tuple[float, float], np.ndarray]:
