@@ -565,8 +565,10 @@ def _engine_tiling_u2(model: str, f: float, seed: int, t_run: float, t_burn: flo
 @pytest.mark.parametrize("model", ["jtvm", "spvm"])
 def test_vertex_linear_response_vs_vertex_engine(validate, model):
     """vertex_u2 vs the package's VertexEngine (T1s on, mean force removed) at f = 5e-5,
-    4 x 4 cells, where the tiling is linear (see the test above): 8 seeds x 1e4 time units,
-    standard error ~2%: within 5%."""
-    u2 = np.array([_engine_tiling_u2(model, 5e-5, seed, 1e4) for seed in range(8)])
+    4 x 4 cells, where the tiling is linear (see the test above). The slowest mode relaxes over
+    ~420 time units, so one seed of 2e4 time units scatters by ~8%: 16 seeds give a standard
+    error of ~1.2% and the 5% bound is ~4 of them. (8 seeds x 1e4 measured SPVM 0.937 +- 0.027;
+    16 seeds x 2e4, seeds 100-107 and 200-207: 1.005 +- 0.024 and 0.987 +- 0.021.)"""
+    u2 = np.array([_engine_tiling_u2(model, 5e-5, seed, 2e4) for seed in range(16)])
     pred = theory.vertex_u2(4, 4, 5e-5, 5.0, model)
-    assert abs(u2.mean() / pred - 1) < 0.05, (u2.mean(), u2.std(ddof=1) / np.sqrt(8), pred)
+    assert abs(u2.mean() / pred - 1) < 0.05, (u2.mean(), u2.std(ddof=1) / np.sqrt(16), pred)
