@@ -25,7 +25,8 @@ from openactive.particles import forces  # noqa: E402
 from openactive.particles.system import LZ  # noqa: E402
 
 
-def baseline_context(sim: openactive.Simulation, threads: int) -> tuple[openmm.Context, object]:
+def baseline_context(sim: openactive.Simulation, threads: int,
+                     platform: str = "CPU") -> tuple[openmm.Context, object]:
     """OpenMM BrownianIntegrator (T = 0) on the same repulsion and the same lattice."""
     e = sim.engine
     system = openmm.System()
@@ -38,8 +39,9 @@ def baseline_context(sim: openactive.Simulation, threads: int) -> tuple[openmm.C
         repulsion.addParticle([])
     system.addForce(repulsion)
     integrator = openmm.BrownianIntegrator(0.0, 1.0, sim.scene.dt)
-    context = openmm.Context(system, integrator, openmm.Platform.getPlatformByName("CPU"),
-                             {"Threads": str(threads)})
+    properties = {"Threads": str(threads)} if platform == "CPU" else {}
+    context = openmm.Context(system, integrator, openmm.Platform.getPlatformByName(platform),
+                             properties)
     pos = e.positions()
     context.setPositions([openmm.Vec3(x, y, 0.0) for x, y in pos])
     return context, integrator
@@ -57,17 +59,26 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--routes", nargs="+", default=["fused", "kernel"])
+    p.add_argument("--platform", default="CPU", help="OpenMM platform (CPU, CUDA, OpenCL)")
     args = p.parse_args()
+    have = {openmm.Platform.getPlatform(i).getName()
+            for i in range(openmm.Platform.getNumPlatforms())}
+    if args.platform not in have:
+        print(f"platform {args.platform} is not available here ({', '.join(sorted(have))}); "
+              "nothing to measure")
+        return
     rows = []
     for n in args.sizes:
         side = int(round(n**0.5))
         steps = max(10, int(2e6 // n))
         for model in ("abp", "pabp"):
             for route in args.routes:
+                threads = args.threads if args.platform == "CPU" else None
                 scene = openactive.Scene(model=model, n_x=side, n_y=side, f=0.1, dt=0.01,
-                                         route=route, threads=args.threads, seed=1)
+                                         route=route, threads=threads, seed=1,
+                                         platform=args.platform)
                 sim = openactive.Simulation(scene)
-                ctx, base = baseline_context(sim, args.threads)
+                ctx, base = baseline_context(sim, args.threads, args.platform)
                 sim.engine.step(steps // 5 + 1)  # warm up: JIT, neighbour lists
                 base.step(steps // 5 + 1)
                 ours, theirs, ratios = [], [], []
@@ -85,9 +96,10 @@ def main() -> None:
                       f"particle-steps/s  ratio {row[5]:.3f} (target >= {target})", flush=True)
                 del ctx, base, sim
     lines = [
-        "## Particles: ABP / pABP vs OpenMM BrownianIntegrator (CPU platform)",
+        f"## Particles: ABP / pABP vs OpenMM BrownianIntegrator ({args.platform} platform)",
         "",
-        f"`python benchmarks/particles.py` on {machine()}, {args.threads} threads, "
+        f"`python benchmarks/particles.py --platform {args.platform}` on {machine()}, "
+        f"{args.threads} threads, "
         f"median of {args.repeats} interleaved repeats. Baseline: OpenMM `BrownianIntegrator` "
         "(T = 0) with the same harmonic repulsion, no active force, same process.",
         "",
@@ -96,16 +108,18 @@ def main() -> None:
         "|---:|---|---|---:|---:|---:|---:|",
     ]
     for n, model, route, a, b, r, t in rows:
-        if route == "fused":  # the CPU platform's default route: the targets apply to it
+        default = "fused" if args.platform in ("CPU", "Reference") else "kernel"
+        if route == default:  # the route `route = "auto"` picks: the targets apply to it
             verdict = f">= {t} ({'met' if r >= t else 'missed'})"
         else:
-            verdict = "GPU route, for reference"
+            verdict = "not this platform's default route; for reference"
         lines.append(f"| {n} | {model} | {route} | {a:.3e} | {b:.3e} | {r:.3f} | {verdict} |")
     lines += ["", "`fused` (the default on CPU/Reference): one float64 Numba pass behind a "
               "`PythonForce`. `kernel` (the default on CUDA/OpenCL): OpenMM's own kernels only; "
               "on the CPU it pays for vector functions and, for pABP, two extra force "
               "evaluations per step."]
-    write_section("particles", "\n".join(lines))
+    write_section("particles" if args.platform == "CPU" else f"particles-{args.platform}",
+                  "\n".join(lines))
 
 
 if __name__ == "__main__":
