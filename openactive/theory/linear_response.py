@@ -164,6 +164,21 @@ def pabp_kernel(q: np.ndarray, a: float, D_prime: float) -> np.ndarray:
     return (1.0 - np.cos(q @ e.T)) @ beta
 
 
+def _check_arguments(model: str, models: tuple[str, ...], f: float, D_r: float | None,
+                     **positive: float) -> None:
+    """The argument checks shared by the linear-response classes (ValueError naming the
+    argument, its value and the allowed range)."""
+    if model not in models:
+        raise ValueError(f"model must be {' or '.join(repr(m) for m in models)}, got {model!r}")
+    for name, value in positive.items():
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    if not np.isfinite(f) or f < 0:
+        raise ValueError(f"f must be a finite number >= 0, got {f!r}")
+    if D_r is not None and not (np.isfinite(D_r) and D_r > 0):
+        raise ValueError(f"D_r must be a finite number > 0 or None, got {D_r!r}")
+
+
 class _LinearResponse:
     """Shared by the disk and vertex predictions: a Bravais lattice of N = n_x n_y cells of
     spacing ``a_cell`` and, per mode, the 2x2 covariance of the observed displacement."""
@@ -314,15 +329,8 @@ class DiskLinearResponse(_LinearResponse):
         D: float = 2.0,
         D_prime: float | None = None,
     ) -> None:
-        if model not in ("pabp", "abp"):
-            raise ValueError(f"model must be 'pabp' or 'abp', got {model!r}")
-        for name, value in (("tau", tau), ("phi", phi), ("k", k), ("zeta", zeta), ("D", D)):
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if not np.isfinite(f) or f < 0:
-            raise ValueError(f"f must be a finite number >= 0, got {f!r}")
-        if D_r is not None and not (np.isfinite(D_r) and D_r > 0):
-            raise ValueError(f"D_r must be a finite number > 0 or None, got {D_r!r}")
+        _check_arguments(model, ("pabp", "abp"), f, D_r,
+                         tau=tau, phi=phi, k=k, zeta=zeta, D=D)
         D_prime = 1.5 * D if D_prime is None else float(D_prime)
         if not D_prime > 0:
             raise ValueError(f"D_prime must be > 0, got {D_prime!r}")
@@ -563,15 +571,8 @@ class VertexLinearResponse(_LinearResponse):
         A0: float = 1.0,
         zeta: float = 1.0,
     ) -> None:
-        if model not in ("jtvm", "spvm"):
-            raise ValueError(f"model must be 'jtvm' or 'spvm', got {model!r}")
-        for name, value in (("tau", tau), ("s0", s0), ("k", k), ("A0", A0), ("zeta", zeta)):
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if not np.isfinite(f) or f < 0:
-            raise ValueError(f"f must be a finite number >= 0, got {f!r}")
-        if D_r is not None and not (np.isfinite(D_r) and D_r > 0):
-            raise ValueError(f"D_r must be a finite number > 0 or None, got {D_r!r}")
+        _check_arguments(model, ("jtvm", "spvm"), f, D_r,
+                         tau=tau, s0=s0, k=k, A0=A0, zeta=zeta)
         self.ell = float(np.sqrt(2.0 * A0 / (3.0 * np.sqrt(3.0))))
         super().__init__(n_x, n_y, np.sqrt(3.0) * self.ell)
         self.f, self.tau, self.model, self.s0 = float(f), float(tau), model, float(s0)
