@@ -170,11 +170,12 @@ class Scene:
         out.pop("duration", None)
         return out
 
-    def save(self, path: str | Path) -> None:
-        """Write the scene as TOML (atomically)."""
+    def save(self, path: str | Path, resolved: bool = False) -> None:
+        """Write the scene as TOML (atomically); ``resolved=True`` writes :meth:`resolved`."""
         from openactive.writers._atomic import atomic_write_bytes
 
-        atomic_write_bytes(Path(path), tomli_w.dumps(self.to_dict()).encode())
+        data = self.resolved() if resolved else self.to_dict()
+        atomic_write_bytes(Path(path), tomli_w.dumps(data).encode())
 
     @classmethod
     def load(cls, path: str | Path) -> Scene:

@@ -22,7 +22,7 @@ import numpy as np
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.scene import LATTICE_MODELS, PARTICLE_MODELS, VERTEX_MODELS, Scene
-from openactive.writers._atomic import atomic_save_npz, atomic_write_bytes, atomic_write_json
+from openactive.writers._atomic import atomic_save_npz, atomic_write_json
 from openactive.writers.checkpoint import read_checkpoint, write_checkpoint
 from openactive.writers.trajectory import TrajectoryWriter, write_topology
 
@@ -283,7 +283,7 @@ class Simulation:
                     f"{str(directory)!r} already holds a run; continue it with `openactive "
                     "resume` or choose another output directory")
             directory.mkdir(parents=True, exist_ok=True)
-            atomic_write_bytes(directory / "scene.toml", _toml(self.scene.resolved()))
+            self.scene.save(directory / "scene.toml", resolved=True)
             reference = self.engine.reference()
             atomic_save_npz(directory / "reference.npz", r0=reference,
                             box=np.asarray(self.engine.box, dtype=np.float64),
@@ -327,8 +327,3 @@ class Simulation:
         }
         atomic_write_json(self.directory / "metadata.json", meta)
 
-
-def _toml(data: dict) -> bytes:
-    import tomli_w
-
-    return tomli_w.dumps(data).encode()

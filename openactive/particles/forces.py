@@ -46,12 +46,6 @@ def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.C
     return force
 
 
-def pair_active_potential(r: np.ndarray | float, Dp: float) -> np.ndarray | float:
-    """Phi(r) with Phi'(r) = -r beta(r), beta(r) = (1 - r/D') Theta(D' - r), Phi(D') = 0."""
-    r = np.asarray(r, dtype=float)
-    return np.where(r < Dp, Dp**2 / 6.0 - r**2 / 2.0 + r**3 / (3.0 * Dp), 0.0)
-
-
 def pair_active_zforce(f: float, Dp: float, eps: float) -> openmm.CustomNonbondedForce:
     """One Cartesian component of the pABP force through the z-route of SPEC §1.
 
