@@ -1,0 +1,102 @@
+"""Regenerate the frozen regression data (issue 11: "freeze behaviour first").
+
+Runs one small fixed-seed scene of every model and route through ``Simulation`` into a temporary
+run directory, then ``analyze`` on it, and stores the frames and the analysis results in
+``tests/data/regression/<case>.npz``. ``tests/test_regression.py`` reruns the same cases and
+compares. Regenerate only when a change of behaviour is intended, and say so in the commit:
+
+    python tests/data/regression/make_regression.py            # all cases
+    python tests/data/regression/make_regression.py pabp_fused # one case
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+_COMMON = dict(n_x=8, n_y=8, steps=400, output_every=50, checkpoint_every=200, seed=7)
+
+#: case name -> scene keys. Each case is small (a few seconds) but exercises its whole engine.
+CASES: dict[str, dict] = {
+    "abp_fused": dict(model="abp", f=0.05, route="fused", **_COMMON),
+    "pabp_fused": dict(model="pabp", f=0.1, force_prefactor=0.5, route="fused", **_COMMON),
+    "pabp_fused_heun": dict(model="pabp", f=0.1, integrator="heun", route="fused", **_COMMON),
+    "pabp_disordered": dict(model="pabp", f=0.05, route="fused", initial="disordered",
+                            **_COMMON),
+    "abp_kernel": dict(model="abp", f=0.05, route="kernel", platform="Reference", **_COMMON),
+    "pabp_kernel": dict(model="pabp", f=0.1, route="kernel", platform="Reference", **_COMMON),
+    "pabp_kernel_cpu": dict(model="pabp", f=0.1, route="kernel", platform="CPU", **_COMMON),
+    "jtvm": dict(model="jtvm", f=0.02, n_x=6, n_y=6, steps=400, output_every=50,
+                 checkpoint_every=200, seed=7),
+    "spvm": dict(model="spvm", f=0.02, D_r=0.2, n_x=6, n_y=6, steps=400, output_every=50,
+                 checkpoint_every=200, seed=7),
+    "lattice": dict(model="lattice", noise="stress", sigma=0.1, **_COMMON),
+}
+
+#: cases whose engine is not bit-reproducible run to run (OpenMM CPU kernels, float32,
+#: multithreaded summation order): compared with this relative tolerance instead of exactly.
+TOLERANT = {"pabp_kernel_cpu": 1e-4}
+
+#: analysis options held fixed so the data does not depend on pipeline defaults.
+ANALYSIS = dict(q_max=5.0, steady_fraction=0.5, max_frames=50, correlation_frames=5)
+
+
+def analyze(directory: Path) -> dict:
+    try:
+        from openactive.pipeline import analyze_run  # after the redesign
+    except ImportError:
+        from openactive.analysis.pipeline import analyze_run
+    return analyze_run(directory, progress=False, figures=False, **ANALYSIS)
+
+
+def run_case(name: str, workdir: Path) -> dict[str, np.ndarray]:
+    """Run case ``name`` in ``workdir`` and return every array to compare."""
+    import openactive
+
+    directory = workdir / name
+    sim = openactive.Simulation(openactive.Scene(**CASES[name]), output=directory)
+    sim.run()
+    traj = openactive.Trajectory.open(directory)
+    out: dict[str, np.ndarray] = {
+        "frames/steps": traj.steps, "frames/times": traj.times,
+        "frames/positions": traj.positions, "frames/reference": traj.reference,
+        "frames/box": np.asarray(traj.box),
+    }
+    if traj.angles is not None:
+        out["frames/angles"] = traj.angles
+    if traj.vertices is not None:
+        out["frames/vertices"] = traj.vertices
+    summary = analyze(directory)
+    for key, value in summary.items():
+        if key in ("files", "directory"):
+            continue
+        arr = np.asarray(value)
+        if arr.dtype.kind in "fiub":
+            out[f"summary/{key}"] = arr
+    for npz in sorted((directory / "analysis").glob("*.npz")):
+        with np.load(npz) as data:
+            for key in data.files:
+                out[f"{npz.stem}/{key}"] = data[key]
+    return out
+
+
+def main(names: list[str]) -> None:
+    import openactive
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names or list(CASES):
+            arrays = run_case(name, Path(tmp))
+            meta = {"case": name, "scene": CASES[name],
+                    "openactive_version": openactive.__version__}
+            np.savez_compressed(HERE / f"{name}.npz", __meta__=json.dumps(meta), **arrays)
+            print(f"{name}: {len(arrays)} arrays")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
