@@ -16,6 +16,8 @@ class Frame:
             centres, cell centroids or lattice sites).
         angles: ``(N,) numpy.ndarray`` orientations [rad] (disk models) or None.
         vertices: ``(V, 2) numpy.ndarray`` vertex positions [length] (vertex models) or None.
+        cells: ``(N, MAX_SIDES) numpy.ndarray`` of int: the anticlockwise vertex indices of
+            each cell, padded with -1 (vertex models; changes with T1s) or None.
         box: ``(Lx, Ly)`` [length].
         time: simulated time [time].
         step_count: steps taken since the start of the run.
@@ -27,3 +29,4 @@ class Frame:
     box: tuple[float, float]
     time: float
     step_count: int
+    cells: np.ndarray | None = None
