@@ -24,7 +24,6 @@ from openactive.analysis.pipeline import WHAT, analyze_run
 from openactive.analysis.spectrum import (
     displacement_spectrum,
     displacements,
-    lattice_wavevectors,
     mean_u2,
 )
 from openactive.analysis.structure import (
@@ -44,7 +43,6 @@ __all__ = [
     "first_peak",
     "global_order",
     "hexatic",
-    "lattice_wavevectors",
     "log_lags",
     "mean_u2",
     "msd",

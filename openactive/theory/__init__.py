@@ -1,5 +1,9 @@
 """Linear theory of SPEC §3: continuum formulas, the exact harmonic lattice, and the fit-free
-linear response of the disk crystal and the vertex tiling."""
+linear response of the disk crystal and the vertex tiling.
+
+The lattice geometry these use (sites, bond and reciprocal vectors, the mode grid
+``lattice_wavevectors`` and the Brillouin-zone reduction) lives in :mod:`openactive.crystal`.
+"""
 
 from openactive.theory.continuum import (
     c_force,
@@ -17,16 +21,12 @@ from openactive.theory.continuum import (
 )
 from openactive.theory.lattice import (
     NOISES,
-    bond_vectors,
-    brillouin_zone_reduce,
     lattice_kernel,
     lattice_log_slope,
     lattice_spectrum,
     lattice_u2,
     lattice_u2_inf,
     lattice_u2_variance,
-    lattice_wavevectors,
-    reciprocal_vectors,
 )
 from openactive.theory.linear_response import (
     DiskLinearResponse,
@@ -46,8 +46,6 @@ __all__ = [
     "NOISES",
     "DiskLinearResponse",
     "VertexLinearResponse",
-    "bond_vectors",
-    "brillouin_zone_reduce",
     "c_force",
     "c_q0_long_range",
     "c_q0_power_law",
@@ -64,10 +62,8 @@ __all__ = [
     "lattice_u2",
     "lattice_u2_inf",
     "lattice_u2_variance",
-    "lattice_wavevectors",
     "neighbour_vectors",
     "pabp_kernel",
-    "reciprocal_vectors",
     "spectrum_force",
     "spectrum_stress",
     "stationary_covariance",

@@ -1,7 +1,7 @@
 """The harmonic triangular lattice of SPEC §3: kernel, exact spectra and exact lattice sums.
 
-Model (SPEC §3, discrete triangular lattice; sites and numbering of
-:func:`openactive.particles.initial.triangular_lattice`)::
+Model (SPEC §3, discrete triangular lattice; sites, numbering, bond vectors and mode grid of
+:mod:`openactive.crystal`)::
 
     zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i,
     lap w_i = sum_{alpha=1..3} (w_{i+alpha} + w_{i-alpha} - 2 w_i),
@@ -37,12 +37,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.crystal import bond_vectors, lattice_laplacian_symbol, mode_phases
+
 __all__ = [
     "NOISES",
-    "bond_vectors",
     "lattice_kernel",
-    "lattice_wavevectors",
-    "brillouin_zone_reduce",
     "lattice_spectrum",
     "lattice_u2",
     "lattice_u2_variance",
@@ -51,16 +50,6 @@ __all__ = [
 ]
 
 NOISES = ("stress", "force", "fdt")
-
-
-def bond_vectors(a: float = 1.0) -> np.ndarray:
-    """The three bond vectors ``e_alpha = a (cos((alpha-1) pi/3), sin((alpha-1) pi/3))``.
-
-    Returns:
-        ``(3, 2) numpy.ndarray`` [length].
-    """
-    angles = np.arange(3) * np.pi / 3.0
-    return a * np.column_stack([np.cos(angles), np.sin(angles)])
 
 
 def lattice_kernel(q: np.ndarray, a: float = 1.0) -> np.ndarray:
@@ -76,72 +65,6 @@ def lattice_kernel(q: np.ndarray, a: float = 1.0) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
     phase = q @ bond_vectors(a).T
     return 2.0 * np.sum(1.0 - np.cos(phase), axis=-1)
-
-
-def _kernel_from_angles(theta1: np.ndarray, theta2: np.ndarray) -> np.ndarray:
-    """Q^2 from ``theta1 = q . e_1``, ``theta2 = q . e_2`` (then ``q . e_3 = theta2 - theta1``)."""
-    return 2.0 * ((1.0 - np.cos(theta1)) + (1.0 - np.cos(theta2)) + (1.0 - np.cos(theta2 - theta1)))
-
-
-def mode_angles(n_x: int, n_y: int, half: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """``(q . e_1, q . e_2)`` on the mode grid of :func:`lattice_wavevectors`, shape (n_y, M)."""
-    m = np.arange(n_x // 2 + 1 if half else n_x, dtype=np.float64)
-    n = np.arange(n_y, dtype=np.float64)
-    theta1 = np.broadcast_to(2.0 * np.pi * m / n_x, (n_y, m.size))
-    theta2 = np.pi * m[None, :] / n_x + 2.0 * np.pi * n[:, None] / n_y
-    return theta1, theta2
-
-
-def lattice_wavevectors(n_x: int, n_y: int, a: float = 1.0, half: bool = False) -> np.ndarray:
-    """Wavevectors ``q = (2 pi m / Lx, 2 pi n / Ly)`` of the n_x x n_y lattice's N modes.
-
-    Index ``[n, m]`` with ``0 <= n < n_y`` and ``0 <= m < n_x`` (``0 <= m <= n_x // 2`` if
-    ``half``, the layout of a real FFT along the rows). These N vectors are distinct modulo the
-    reciprocal lattice, so they label every mode exactly once (n_y even). Use
-    :func:`brillouin_zone_reduce` for the representative of smallest modulus.
-
-    Returns:
-        ``(n_y, n_x, 2)`` (or ``(n_y, n_x // 2 + 1, 2)``) numpy.ndarray [1/length].
-    """
-    _check_grid(n_x, n_y)
-    Lx, Ly = n_x * a, n_y * a * np.sqrt(3.0) / 2.0
-    m = np.arange(n_x // 2 + 1 if half else n_x)
-    n = np.arange(n_y)
-    qx = np.broadcast_to(2 * np.pi * m[None, :] / Lx, (n_y, m.size))
-    qy = np.broadcast_to(2 * np.pi * n[:, None] / Ly, (n_y, m.size))
-    return np.stack([qx, qy], axis=-1)
-
-
-def reciprocal_vectors(a: float = 1.0) -> np.ndarray:
-    """Primitive reciprocal vectors ``b_1, b_2`` of the lattice (``b_i . a_j = 2 pi delta_ij``
-    with ``a_1 = e_1``, ``a_2 = e_2``), ``(2, 2)`` [1/length]; ``|b| = 4 pi / (sqrt(3) a)``."""
-    A = bond_vectors(a)[:2]
-    return 2 * np.pi * np.linalg.inv(A).T
-
-
-def brillouin_zone_reduce(q: np.ndarray, a: float = 1.0) -> np.ndarray:
-    """Map wavevectors into the first Brillouin zone (the equivalent q of smallest modulus).
-
-    Args:
-        q: ``(..., 2)`` wavevectors [1/length].
-
-    Returns:
-        ``(..., 2)`` numpy.ndarray; ``lattice_kernel`` and every spectrum here are unchanged.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    b = reciprocal_vectors(a)
-    coeff = q @ bond_vectors(a)[:2].T / (2 * np.pi)  # q = coeff @ b
-    base = q - np.round(coeff) @ b
-    best = base
-    best_norm = np.sum(base**2, axis=-1)
-    for i in (-1, 0, 1):
-        for j in (-1, 0, 1):
-            cand = base - (i * b[0] + j * b[1])
-            norm = np.sum(cand**2, axis=-1)
-            better = norm < best_norm - 1e-12
-            best = np.where(better[..., None], cand, best)
-            best_norm = np.where(better, norm, best_norm)
-    return best
 
 
 def _check_grid(n_x: int, n_y: int) -> None:
@@ -253,7 +176,7 @@ def lattice_spectrum(
 
 def _grid_spectrum(n_x: int, n_y: int, a: float, noise: str, params: dict) -> np.ndarray:
     _check_grid(n_x, n_y)
-    Q2 = _kernel_from_angles(*mode_angles(n_x, n_y))
+    Q2 = lattice_laplacian_symbol(*mode_phases(n_x, n_y))
     s = spectrum_from_kernel(Q2, a, noise, **params)
     s[0, 0] = 0.0  # the centre of mass is not a displacement
     return s
@@ -263,7 +186,8 @@ def lattice_u2(n_x: int, n_y: int, a: float = 1.0, noise: str = "stress", **para
     """Exact ``<u^2>(N)`` of the n_x x n_y lattice by the lattice sum (SPEC §3, §4) [length^2].
 
     ``<u^2> = (1/N) sum_i <|u_i - u_cm|^2> = (1/N^2) sum_{q != 0} <|u_q|^2>``, summed over
-    the N modes of :func:`lattice_wavevectors`; ``params`` as in :func:`lattice_spectrum`.
+    the N modes of :func:`openactive.crystal.lattice_wavevectors`; ``params`` as in
+    :func:`lattice_spectrum`.
     Exact for any N (no continuum or large-N approximation); N = 10^6 takes a fraction of a
     second.
     """
@@ -301,7 +225,7 @@ def lattice_u2_inf(noise: str = "stress", n_grid: int = 512, **params) -> float:
         )
     t = (np.arange(n_grid) + 0.5) * 2 * np.pi / n_grid
     theta1, theta2 = np.meshgrid(t, t, indexing="ij")
-    Q2 = _kernel_from_angles(theta1, theta2)
+    Q2 = lattice_laplacian_symbol(theta1, theta2)
     return float(np.mean(spectrum_from_kernel(Q2, a, noise, **params)))
 
 

@@ -55,11 +55,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from openactive.particles.initial import lattice_spacing
-from openactive.theory.lattice import (
+from openactive.crystal import (
     brillouin_zone_reduce,
+    lattice_box,
+    lattice_spacing,
     lattice_wavevectors,
-    mode_angles,
+    mode_phases,
 )
 
 __all__ = [
@@ -212,7 +213,7 @@ class _LinearResponse:
     @property
     def box(self) -> tuple[float, float]:
         """``(Lx, Ly)`` [length]."""
-        return (self._n_x * self._a, self._n_y * self._a * np.sqrt(3.0) / 2.0)
+        return lattice_box(self._n_x, self._n_y, self._a)
 
     @property
     def q(self) -> np.ndarray:
@@ -270,7 +271,7 @@ class _LinearResponse:
         Lx, Ly = self.box
         r_max = 0.5 * min(Lx, Ly) if r_max is None else float(r_max)
         w = np.real(np.einsum("i,...ij,j->...", q0, self.covariance, q0))  # (n_y, n_x)
-        theta1, theta2 = mode_angles(self._n_x, self._n_y)
+        theta1, theta2 = mode_phases(self._n_x, self._n_y)
         # lattice separations r = i e_1 + j e_2 within r_max, grouped into shells
         vecs = neighbour_vectors(self._a, r_max + 1e-9)
         ij = np.rint(

@@ -3,13 +3,9 @@
 import numpy as np
 import pytest
 
-from openactive.analysis import (
-    displacement_spectrum,
-    displacements,
-    lattice_wavevectors,
-    mean_u2,
-)
-from openactive.particles.initial import triangular_lattice
+from openactive import crystal
+from openactive.analysis import displacement_spectrum, displacements, mean_u2
+from openactive.crystal import triangular_lattice
 
 
 def test_displacements_remove_the_drift():
@@ -42,23 +38,18 @@ def test_spectrum_matches_direct_sum(shape):
     np.testing.assert_allclose(u2q, ref, rtol=1e-10)
 
 
-def test_wavevectors_are_distinct_and_in_the_first_zone():
-    n_x, n_y, a = 6, 8, 1.0
+def test_spectrum_wavevectors_are_the_reduced_lattice_modes():
+    n_x, n_y, a = 6, 8, 1.3
     _, box = triangular_lattice(n_x, n_y, a)
-    q, index = lattice_wavevectors(n_x, n_y, box)
-    # each q is equivalent to its FFT index modulo the reciprocal lattice
-    b1 = 2 * np.pi / a * np.array([1.0, -1 / np.sqrt(3)])
-    b2 = 2 * np.pi / a * np.array([0.0, 2 / np.sqrt(3)])
-    diff = q - 2 * np.pi * index / np.array(box)
-    coeff = np.linalg.solve(np.column_stack([b1, b2]), diff.T).T
-    np.testing.assert_allclose(coeff, np.round(coeff), atol=1e-9)
-    # ... and no reciprocal vector brings it closer to 0 (first Brillouin zone)
-    for G in [b1, b2, b1 + b2, b1 - b2, -b1, -b2, -b1 - b2, b2 - b1]:
-        assert np.all(np.hypot(*(q + G).T) >= np.hypot(*q.T) - 1e-9)
-    assert len({tuple(v) for v in np.round(q, 9)}) == n_x * n_y
+    q, _ = displacement_spectrum(np.zeros((n_x * n_y, 2)), n_x, n_y, box=box)
+    grid = crystal.lattice_wavevectors(n_x, n_y, a, reduce=True)  # [n, m]
+    # flattened with m slowest, q = 0 left out
+    np.testing.assert_array_equal(q, np.swapaxes(grid, 0, 1).reshape(-1, 2)[1:])
     # the default box is the unit-spacing lattice
-    q1, _ = lattice_wavevectors(n_x, n_y)
-    np.testing.assert_allclose(q1, q)
+    q1, _ = displacement_spectrum(np.zeros((n_x * n_y, 2)), n_x, n_y)
+    np.testing.assert_allclose(q1, q * a, rtol=1e-12, atol=1e-14)
+    with pytest.raises(ValueError, match="not the box"):
+        displacement_spectrum(np.zeros((n_x * n_y, 2)), n_x, n_y, box=(box[0], 2 * box[1]))
 
 
 def test_long_wave_mode():

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_lyapunov
 
-from openactive import theory
-from openactive.particles.initial import triangular_lattice
+from openactive import crystal, theory
+from openactive.crystal import triangular_lattice
 
 A = 1.3
 
@@ -18,7 +18,7 @@ def test_kernel_small_q_periodic_and_symmetric():
     rng = np.random.default_rng(0)
     q = rng.normal(size=(50, 2))
     Q2 = theory.lattice_kernel(q, A)
-    b = theory.reciprocal_vectors(A)
+    b = crystal.reciprocal_vectors(A)
     assert np.allclose(theory.lattice_kernel(q + b[0] - 2 * b[1], A), Q2)
     rot = np.array([[0.5, -np.sqrt(3) / 2], [np.sqrt(3) / 2, 0.5]])  # 60 degrees
     assert np.allclose(theory.lattice_kernel(q @ rot.T, A), Q2)
@@ -27,7 +27,7 @@ def test_kernel_small_q_periodic_and_symmetric():
         theory.lattice_kernel(small, A), 1.5 * A**2 * np.sum(small**2, -1), rtol=1e-6
     )
     assert np.linalg.norm(b[0]) == pytest.approx(4 * np.pi / (np.sqrt(3) * A))
-    red = theory.brillouin_zone_reduce(q * 10, A)
+    red = crystal.brillouin_zone_reduce(q * 10, A)
     assert np.allclose(theory.lattice_kernel(red, A), theory.lattice_kernel(q * 10, A))
     assert np.all(np.linalg.norm(red, axis=-1) <= np.linalg.norm(b[0]) / np.sqrt(3) + 1e-9)
 
@@ -35,10 +35,10 @@ def test_kernel_small_q_periodic_and_symmetric():
 def test_wavevectors_label_each_mode_once():
     """exp(-i q . r_i^0) over the N grid vectors is a unitary (orthogonal) transform."""
     r0, _ = triangular_lattice(6, 4, A)
-    q = theory.lattice_wavevectors(6, 4, A).reshape(-1, 2)
+    q = crystal.lattice_wavevectors(6, 4, A).reshape(-1, 2)
     F = np.exp(-1j * q @ r0.T)
     assert np.allclose(F @ F.conj().T, 24 * np.eye(24))
-    half = theory.lattice_wavevectors(6, 4, A, half=True)
+    half = crystal.lattice_wavevectors(6, 4, A, half=True)
     assert half.shape == (4, 4, 2)
 
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from openactive import theory
+from openactive import crystal, theory
+from openactive.crystal import triangular_lattice
 from openactive.lattice import LatticeEngine
 from openactive.lattice.engine import ou_driven_update, white_update
-from openactive.particles.initial import triangular_lattice
 
 CASES = [
     ("stress", {"sigma": 0.8, "tau": 3.0}),
@@ -66,7 +66,7 @@ def test_stationary_spectrum_and_u2_match_theory():
     n_x = n_y = 16
     N, M = n_x * n_y, 40
     r0 = triangular_lattice(n_x, n_y, 1.0)[0]
-    q = theory.lattice_wavevectors(n_x, n_y, 1.0).reshape(-1, 2)
+    q = crystal.lattice_wavevectors(n_x, n_y, 1.0).reshape(-1, 2)
     F = np.exp(-1j * q @ (r0 - r0[0]).T)
     self_conj = np.all(np.isclose(F.imag, 0.0, atol=1e-9), axis=1)
     var_x = np.where(self_conj, 1.0, 0.5)[1:]
@@ -105,7 +105,7 @@ def test_transient_from_lattice_start(noise, p):
     n_x = n_y = 16
     N, dt, n = n_x * n_y, 0.1, 15
     t = n * dt
-    Q2 = theory.lattice_kernel(theory.lattice_wavevectors(n_x, n_y, 1.0), 1.0).ravel()[1:]
+    Q2 = theory.lattice_kernel(crystal.lattice_wavevectors(n_x, n_y, 1.0), 1.0).ravel()[1:]
     zeta_q = 1.0 + p.get("gamma", 0.0) * Q2
     rate = Q2 / zeta_q
     if noise == "fdt":
@@ -172,7 +172,7 @@ def test_surface_and_centre_of_mass():
     assert "LatticeEngine(n_x=8" in repr(eng)
     assert np.allclose(
         eng.spectrum(),
-        theory.lattice_spectrum(theory.lattice_wavevectors(8, 4, half=True), 1.0, "stress",
+        theory.lattice_spectrum(crystal.lattice_wavevectors(8, 4, half=True), 1.0, "stress",
                                 sigma=1.0, tau=1.0),
     )  # fmt: skip
 

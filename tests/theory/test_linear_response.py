@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_lyapunov
 
-from openactive import theory
-from openactive.particles.initial import lattice_spacing, triangular_lattice
+from openactive import crystal, theory
+from openactive.crystal import lattice_spacing, triangular_lattice
 from openactive.theory.linear_response import _CELL, _SUB
 
 # ----------------------------------------------------------------------------- helpers
@@ -82,7 +82,7 @@ def test_stationary_covariance_solves_the_lyapunov_equation():
 
 def test_linear_response_machinery_reproduces_the_harmonic_lattice():
     """D = k Q^2 (zeta + gamma Q^2 absorbed: gamma = 0), C = sigma^2 Q^2/(2 a^2) per component."""
-    q = theory.lattice_wavevectors(8, 6, 1.0).reshape(-1, 2)[1:]
+    q = crystal.lattice_wavevectors(8, 6, 1.0).reshape(-1, 2)[1:]
     Q2 = theory.lattice_kernel(q, 1.0)
     k, sigma, tau, zeta = 1.3, 0.7, 4.0, 0.9
     D = k * Q2[:, None, None] * np.eye(2)
@@ -106,7 +106,7 @@ def test_disk_hessian_matches_finite_differences(phi):
     H = fd_hessian(lambda x: disk_energy(x.reshape(-1, 2), box), r0)
     assert np.allclose(H, H.T)
     idx = np.arange(N)
-    qs = theory.lattice_wavevectors(n_x, n_y, a).reshape(-1, 2)
+    qs = crystal.lattice_wavevectors(n_x, n_y, a).reshape(-1, 2)
     ref = np.array([fourier_block(H, r0, idx, r0, idx, q, N) for q in qs])
     got = theory.disk_dynamical_matrix(qs, a)
     assert np.allclose(got, ref, atol=1e-6)
@@ -133,7 +133,7 @@ def test_pabp_kernel_matches_direct_pair_sum():
             if r < Dp:
                 lam[mu] += f * (n[mu] - n[nu_]) * (1 - r / Dp)
     assert np.allclose(lam.sum(0), 0.0, atol=1e-12)  # action = reaction
-    qs = theory.lattice_wavevectors(n_x, n_y, a).reshape(-1, 2)
+    qs = crystal.lattice_wavevectors(n_x, n_y, a).reshape(-1, 2)
     F = np.exp(-1j * qs @ r0.T)
     assert np.allclose(F @ lam, f * theory.pabp_kernel(qs, a, Dp)[:, None] * (F @ n), atol=1e-10)
 
@@ -178,7 +178,7 @@ def test_c_q0_matches_real_space_covariance():
     r, C = lr.c_q0()
     cov = lr.covariance.reshape(-1, 2, 2)  # <u_q u_q^+>/N
     r0, _ = triangular_lattice(8, 8, lr.a)
-    q = theory.lattice_wavevectors(8, 8, lr.a).reshape(-1, 2)
+    q = crystal.lattice_wavevectors(8, 8, lr.a).reshape(-1, 2)
     q0 = lr.bragg_vector
     w = np.real(np.einsum("i,qij,j->q", q0, cov, q0))
     # real-space <(q0.u_i)(q0.u_j)> = (1/N) sum_q w_q e^{i q.(r_i - r_j)}
@@ -305,7 +305,7 @@ def test_vertex_dynamical_matrix_matches_finite_differences():
     H = fd_hessian(energy, verts, h=1e-4)
     N = n_x * n_y
     idx = [np.arange(0, 2 * N, 2), np.arange(1, 2 * N, 2)]
-    for q in theory.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[::3]:
+    for q in crystal.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[::3]:
         ref = np.zeros((4, 4), dtype=complex)
         for s in range(2):
             for t in range(2):
@@ -332,7 +332,7 @@ def test_vertex_noise_and_centroid_maps_match_direct_sums():
             e = d / np.linalg.norm(d)
             lam[iA] += T[c, j] * e
             lam[iB] -= T[c, j] * e
-    for q in theory.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[1::5]:
+    for q in crystal.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[1::5]:
         lam_q = np.concatenate([np.exp(-1j * verts[s::2] @ q) @ lam[s::2] for s in range(2)])
         Tq = np.exp(-1j * verts[0::2] @ q) @ T
         b = []
@@ -351,7 +351,7 @@ def test_vertex_noise_and_centroid_maps_match_direct_sums():
         return np.array([_centroid(p) for p in _unwrapped(x, cells, box)])
 
     du_cell = (centroids(verts + h * U) - centroids(verts - h * U)) / (2 * h)
-    for q in theory.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[::4]:
+    for q in crystal.lattice_wavevectors(n_x, n_y, lr._a).reshape(-1, 2)[::4]:
         Uq = np.concatenate([np.exp(-1j * verts[s::2] @ q) @ U[s::2] for s in range(2)])
         cell_q = np.exp(-1j * centres @ q) @ du_cell
         assert np.allclose(lr.centroid_map(q) @ Uq, cell_q, atol=1e-7)
