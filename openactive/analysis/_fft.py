@@ -11,9 +11,9 @@ saying what to install.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
+
+from openactive.threads import current
 
 try:  # pragma: no cover - exercised implicitly
     import pyfftw
@@ -33,11 +33,9 @@ except ImportError:  # pragma: no cover
 
 
 def n_threads() -> int:
-    """Number of threads the transforms may use (the CPUs this process may run on)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
+    """Number of threads the transforms may use: the run's one setting
+    (:func:`openactive.threads.current`)."""
+    return current()
 
 
 def fft(a: np.ndarray, axis: int = -1) -> np.ndarray:
