@@ -34,14 +34,12 @@ import math
 
 import numpy as np
 
-from openactive.vertex import _kernels as K
+from openactive.vertex import _forces, _geometry, _params
+from openactive.vertex._params import INTEGRATORS, MODELS
 from openactive.vertex.mesh import Mesh
 
-MODELS = {"jtvm": K.MODEL_JTVM, "spvm": K.MODEL_SPVM}
-"""Model names and their kernel codes."""
-
-INTEGRATORS = {"euler": K.EULER, "heun": K.HEUN}
-"""Integrator names and their kernel codes."""
+__all__ = ["INTEGRATORS", "MODELS", "active_forces", "angle_kick", "default_D_r",
+           "ou_coefficients"]
 
 
 def default_D_r(tau: float) -> float:
@@ -81,7 +79,7 @@ def active_forces(mesh: Mesh, model: str, f: float, tension: np.ndarray | None =
     if model not in MODELS:
         raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
     code = MODELS[model]
-    if code == K.MODEL_JTVM:
+    if code == _params.MODEL_JTVM:
         if tension is None or np.shape(tension) != (mesh.n_edges,):
             raise ValueError(f"jtvm needs tension of shape ({mesh.n_edges},)")
         tension = np.ascontiguousarray(tension, dtype=np.float64)
@@ -91,10 +89,8 @@ def active_forces(mesh: Mesh, model: str, f: float, tension: np.ndarray | None =
             raise ValueError(f"spvm needs theta of shape ({mesh.n_vertices},)")
         theta = np.ascontiguousarray(theta, dtype=np.float64)
         tension = np.zeros(0)
-    A, P, _, _ = K.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
-    fpar = np.zeros(K.N_FPAR)
-    fpar[K.F_LX], fpar[K.F_LY] = mesh.box
-    fpar[K.F_F] = f
-    _, f_act = K.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
+    A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
+    fpar, _ = _params.pack(mesh.box, f=f)
+    _, f_act = _forces.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
                         mesh.vertex_edges, A, P, fpar, code, tension, theta)
     return f_act

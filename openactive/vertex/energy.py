@@ -18,18 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from openactive.vertex import _kernels as K
+from openactive.vertex import _forces, _geometry, _params
 from openactive.vertex.mesh import Mesh
-
-
-def _fpar(mesh: Mesh, k: float, A0: float, s0: float) -> np.ndarray:
-    fpar = np.zeros(K.N_FPAR)
-    fpar[K.F_LX], fpar[K.F_LY] = mesh.box
-    fpar[K.F_KA] = k / A0
-    fpar[K.F_A0] = A0
-    fpar[K.F_KP] = k
-    fpar[K.F_P0] = s0 * np.sqrt(A0)
-    return fpar
 
 
 def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = 3.72) -> float:
@@ -41,8 +31,9 @@ def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = 3.72) -> flo
         A0: preferred area [length^2]; default 1.
         s0: target shape index P0/sqrt(A0); default 3.72.
     """
-    A, P, _, _ = K.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
-    return float(K.energy(A, P, k / A0, A0, k, s0 * np.sqrt(A0)))
+    A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides,
+                                    *mesh.box)
+    return float(_forces.energy(A, P, k / A0, A0, k, s0 * np.sqrt(A0)))
 
 
 def interaction_forces(mesh: Mesh, k: float = 1.0, A0: float = 1.0,
@@ -51,9 +42,10 @@ def interaction_forces(mesh: Mesh, k: float = 1.0, A0: float = 1.0,
 
     Args are those of :func:`energy`. The forces add up to zero (translation invariance).
     """
-    A, P, _, _ = K.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
-    fpar = _fpar(mesh, k, A0, s0)
-    f_int, _ = K.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
-                        mesh.vertex_edges, A, P, fpar, K.MODEL_SPVM, np.zeros(0),
-                        np.zeros(mesh.n_vertices))
+    A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides,
+                                    *mesh.box)
+    fpar, _ = _params.pack(mesh.box, k=k, A0=A0, s0=s0)
+    f_int, _ = _forces.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
+                              mesh.vertex_edges, A, P, fpar, _params.MODEL_SPVM, np.zeros(0),
+                              np.zeros(mesh.n_vertices))
     return f_int

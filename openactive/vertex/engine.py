@@ -2,22 +2,25 @@
 
 :class:`VertexEngine` owns a :class:`~openactive.vertex.mesh.Mesh`, the active variables
 (one OU tension per edge, or one angle per vertex), the random stream and the unwrapped cell
-centroids, and advances them with the Numba driver :func:`openactive.vertex._kernels.run_steps`.
-``Simulation`` wraps it in the common run loop (writers, checkpoints, CLI).
+centroids, and advances them with the Numba driver :func:`openactive.vertex._step.run_steps`.
+It satisfies :class:`openactive.engine.Engine`, so ``Simulation`` runs it like any other model;
+its exact checkpoints are :mod:`openactive.vertex.state`.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
+from typing import TYPE_CHECKING, Any
 
 import numba
 import numpy as np
 
-from openactive.errors import SimulationError
-from openactive.particles.initial import triangular_lattice
-from openactive.vertex import _kernels as K
+from openactive.crystal import triangular_lattice
+from openactive.errors import SceneError, SimulationError
+from openactive.frame import Frame
+from openactive.vertex import _checks, _forces, _geometry, _params, _step
+from openactive.vertex import state as _state
 from openactive.vertex.dynamics import (
     INTEGRATORS,
     MODELS,
@@ -27,6 +30,9 @@ from openactive.vertex.dynamics import (
 )
 from openactive.vertex.energy import interaction_forces as _interaction_forces
 from openactive.vertex.mesh import MAX_SIDES, Mesh, describe_check, lattice_spacing
+
+if TYPE_CHECKING:  # pragma: no cover
+    from openactive.scene import Scene
 
 PARALLEL_MIN_CELLS = 4096
 """With ``parallel=None`` the threaded kernels are used from this many cells up.
@@ -38,27 +44,48 @@ the first parallel call) avoids that, or pass ``parallel=False``.
 
 _NOISE_BLOCK = 1 << 21  # normals drawn per block (16 MiB)
 
-_STATE_KEYS = (
-    "model", "parameters", "box", "vertices", "vertex_neighbours", "vertex_cells",
-    "vertex_edges", "cell_vertices", "cell_sides", "edge_vertices", "tension", "theta",
-    "centroids", "centroid_images", "reference", "step", "time", "t1_count", "t1_refused",
-    "t1_checked_step", "rng_state", "t1_key",
-)
-
 
 def _finite(name: str, value: object, *, low: float, strict: bool = True,
             high: float | None = None) -> float:
     """Return ``value`` as a float, or raise ValueError naming it and the allowed range."""
-    rng = f"{'>' if strict else '>='} {low:g}" + (f" and < {high:g}" if high is not None else "")
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"VertexEngine: {name} must be a real number {rng}, got {value!r}")
-    x = float(value)
-    ok = math.isfinite(x) and (x > low if strict else x >= low)
-    if high is not None:
-        ok = ok and x < high
+    allowed = (f"a finite real number {'>' if strict else '>='} {low:g}"
+               + (f" and < {high:g}" if high is not None else ""))
+    ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
+    if ok:
+        x = float(value)
+        ok = math.isfinite(x) and (x > low if strict else x >= low)
+        ok = ok and (high is None or x < high)
     if not ok:
-        raise ValueError(f"VertexEngine: {name} must be a finite number {rng}, got {value!r}")
+        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
     return x
+
+
+def _integer(name: str, value: object, *, low: int, even: bool = False) -> int:
+    """Return ``value`` as an int, or raise ValueError naming it and the allowed range."""
+    ok = (not isinstance(value, bool) and isinstance(value, numbers.Integral) and value >= low
+          and not (even and value % 2))
+    if not ok:
+        allowed = f"an{' even' if even else ''} integer >= {low}"
+        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
+    return int(value)
+
+
+def _choice(name: str, value: object, options: Any) -> str:
+    """Return ``value`` if it is one of the string ``options``, else raise ValueError."""
+    if not isinstance(value, str) or value not in options:
+        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: "
+                         + ", ".join(repr(o) for o in sorted(options)))
+    return value
+
+
+def _flag(name: str, value: object, *, none: bool = False) -> bool | None:
+    """Return ``value`` as a bool (or None if ``none``), else raise ValueError."""
+    if none and value is None:
+        return None
+    if not isinstance(value, (bool, np.bool_)):
+        allowed = "None, True or False" if none else "True or False"
+        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
+    return bool(value)
 
 
 class VertexEngine:
@@ -124,19 +151,10 @@ class VertexEngine:
         seed: int = 0,
         parallel: bool | None = None,
     ) -> None:
-        if model not in MODELS:
-            raise ValueError(f"VertexEngine: model must be one of {sorted(MODELS)}, "
-                             f"got {model!r}")
-        if integrator not in INTEGRATORS:
-            raise ValueError(f"VertexEngine: integrator must be one of {sorted(INTEGRATORS)}, "
-                             f"got {integrator!r}")
-        if isinstance(n_x, bool) or not isinstance(n_x, numbers.Integral) or n_x < 3:
-            raise ValueError(f"VertexEngine: n_x must be an integer >= 3, got {n_x!r}")
-        if (isinstance(n_y, bool) or not isinstance(n_y, numbers.Integral) or n_y < 4
-                or n_y % 2):
-            raise ValueError(f"VertexEngine: n_y must be an even integer >= 4, got {n_y!r}")
-        self._model = model
-        self._n_x, self._n_y = int(n_x), int(n_y)
+        self._model = _choice("model", model, MODELS)
+        self._integrator = _choice("integrator", integrator, INTEGRATORS)
+        self._n_x = _integer("n_x", n_x, low=3)
+        self._n_y = _integer("n_y", n_y, low=4, even=True)
         self._f = _finite("f", f, low=0.0, strict=False)
         self._tau = _finite("tau", tau, low=0.0)
         self._dt = _finite("dt", dt, low=0.0)
@@ -158,23 +176,15 @@ class VertexEngine:
                 self._D_r_convention = "SPEC: D_r = 1/(2 tau)"
             else:
                 self._D_r_convention = "custom"
-        self._integrator = integrator
-        if not isinstance(remove_mean_force, (bool, np.bool_)):
-            raise ValueError("VertexEngine: remove_mean_force must be True or False, "
-                             f"got {remove_mean_force!r}")
-        self._remove_mean_force = bool(remove_mean_force)
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise ValueError(f"VertexEngine: seed must be an integer >= 0, got {seed!r}")
-        self._seed = int(seed)
-        if parallel is not None and not isinstance(parallel, (bool, np.bool_)):
-            raise ValueError(f"VertexEngine: parallel must be None, True or False, "
-                             f"got {parallel!r}")
+        self._remove_mean_force = _flag("remove_mean_force", remove_mean_force)
+        self._seed = _integer("seed", seed, low=0)
+        parallel = _flag("parallel", parallel, none=True)
 
         self._mesh = Mesh.hexagonal(self._n_x, self._n_y, self._A0)
         V, N, E = self._mesh.n_vertices, self._mesh.n_cells, self._mesh.n_edges
         if parallel is None:
             parallel = N >= PARALLEL_MIN_CELLS and numba.get_num_threads() > 1
-        self._parallel = bool(parallel)
+        self._parallel = parallel
 
         ss = np.random.SeedSequence(self._seed)
         self._rng = np.random.Generator(np.random.PCG64(ss))
@@ -188,24 +198,12 @@ class VertexEngine:
             self._tension = np.zeros(0)
             self._theta = self._rng.uniform(0.0, 2.0 * np.pi, V)
 
-        self._fpar = np.zeros(K.N_FPAR)
-        fp = self._fpar
-        fp[K.F_LX], fp[K.F_LY] = self._mesh.box
-        fp[K.F_KA] = self._k / self._A0
-        fp[K.F_A0] = self._A0
-        fp[K.F_KP] = self._k
-        fp[K.F_P0] = self._s0 * math.sqrt(self._A0)
-        fp[K.F_DTZ] = self._dt / self._zeta
-        fp[K.F_F] = self._f
-        fp[K.F_OU_DECAY], fp[K.F_OU_KICK] = ou_coefficients(self._f, self._tau, self._dt)
-        fp[K.F_ANGLE_KICK] = angle_kick(self._D_r, self._dt)
-        fp[K.F_T1_THR] = self._t1_threshold
-        fp[K.F_T1_LEN] = self._t1_length
-        self._ipar = np.zeros(K.N_IPAR, dtype=np.int64)
-        self._ipar[K.I_MODEL] = MODELS[model]
-        self._ipar[K.I_INTEGRATOR] = INTEGRATORS[integrator]
-        self._ipar[K.I_PARALLEL] = int(self._parallel)
-        self._ipar[K.I_REMOVE_MEAN] = int(self._remove_mean_force)
+        self._fpar, self._ipar = _params.pack(
+            self._mesh.box, k=self._k, A0=self._A0, s0=self._s0, dt=self._dt, zeta=self._zeta,
+            f=self._f, ou=ou_coefficients(self._f, self._tau, self._dt),
+            angle_kick=angle_kick(self._D_r, self._dt), t1_threshold=self._t1_threshold,
+            t1_length=self._t1_length, model=MODELS[model], integrator=INTEGRATORS[integrator],
+            remove_mean_force=self._remove_mean_force)
 
         self._step = 0
         # T1s done, T1s refused, last step index whose T1 pass has run (-1: none)
@@ -230,6 +228,26 @@ class VertexEngine:
         self._reference = self._cent.copy()
         self._mesh.check("VertexEngine: initial tiling")
 
+    @classmethod
+    def from_scene(cls, scene: Scene) -> VertexEngine:
+        """The engine of a validated jtVM/SPVM scene.
+
+        The applied force amplitude is ``scene.force_prefactor * scene.f``; ``D_r`` is the
+        scene's (SPEC's 1/(2 tau) filled in when unset). A value the Scene accepts but the
+        engine cannot (e.g. ``n_y = 2``) is a :class:`~openactive.SceneError`.
+        """
+        try:
+            return cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
+                       f=scene.force_prefactor * scene.f, tau=scene.tau_value, dt=scene.dt,
+                       s0=scene.s0, k=scene.k, A0=scene.A0, zeta=scene.zeta,
+                       t1_threshold=scene.t1_threshold, t1_length=scene.t1_length,
+                       D_r=scene.D_r_value, integrator=scene.integrator,
+                       remove_mean_force=scene.remove_mean_force, seed=scene.seed)
+        except ValueError as exc:
+            if isinstance(exc, SceneError):
+                raise
+            raise SceneError(f"scene rejected by the {scene.model} engine: {exc}") from exc
+
     # ------------------------------------------------------------------ description
     def __repr__(self) -> str:
         D_r = None if self._D_r_convention.startswith("SPEC") and self._D_r == default_D_r(
@@ -250,8 +268,8 @@ class VertexEngine:
             "remove_mean_force": self._remove_mean_force, "seed": self._seed,
         }
 
-    def conventions(self) -> dict:
-        """Model conventions for run metadata (JSON-serialisable)."""
+    def metadata(self) -> dict[str, Any]:
+        """Model conventions for the run metadata (JSON-serialisable)."""
         return {
             "model": self._model,
             "energy": "U = sum_i [k/(2 A0) (A_i - A0)^2 + k/2 (P_i - P0)^2]",
@@ -318,6 +336,11 @@ class VertexEngine:
         return self._dt
 
     @property
+    def parallel(self) -> bool:
+        """Whether the threaded kernels are used (results are the same either way)."""
+        return self._parallel
+
+    @property
     def t1_count(self) -> int:
         """Cumulative number of T1 transitions."""
         return int(self._counters[0])
@@ -351,10 +374,6 @@ class VertexEngine:
         """
         return self._cent.copy()
 
-    def positions(self) -> np.ndarray:
-        """The engine protocol's positions: the cell centroids (:meth:`centroids`)."""
-        return self.centroids()
-
     def reference(self) -> np.ndarray:
         """Initial centroids ``(N, 2)`` [length]: the triangular lattice of spacing
         ``a = sqrt(2/sqrt(3) A0)`` numbered ``i = row * n_x + col``."""
@@ -363,6 +382,32 @@ class VertexEngine:
     def vertices(self) -> np.ndarray:
         """Vertex positions ``(V, 2)`` [length], folded into the box."""
         return self._mesh.positions.copy()
+
+    def state(self) -> Frame:
+        """The current :class:`~openactive.frame.Frame`: ``positions`` the unwrapped cell
+        centroids ``(N, 2)``, ``vertices`` ``(V, 2)``, ``cells`` the ``(N, MAX_SIDES)`` vertex
+        lists padded with -1, ``angles`` None (copies)."""
+        return Frame(positions=self.centroids(), angles=None, vertices=self.vertices(),
+                     box=self.box, time=self.time, step_count=self._step,
+                     cells=self._mesh.cell_vertices.copy())
+
+    def set_state(self, *, positions: np.ndarray | None = None,
+                  angles: np.ndarray | None = None, vertices: np.ndarray | None = None) -> None:
+        """Set the vertex positions (:meth:`set_vertices`); a tissue has no settable
+        ``positions`` (its centroids follow the vertices) and no ``angles``.
+
+        Raises:
+            SimulationError: ``positions`` or ``angles`` given.
+            ValueError: bad vertices (see :meth:`set_vertices`).
+        """
+        if positions is not None:
+            raise SimulationError(f"the {self._model} model has no settable positions (they "
+                                  "are the cell centroids, which follow the vertices); use "
+                                  "set_vertices, or set_state(vertices=...)")
+        if angles is not None:
+            raise SimulationError(f"the {self._model} model has no particle angles")
+        if vertices is not None:
+            self.set_vertices(vertices)
 
     def set_vertices(self, positions: np.ndarray, check: bool = True) -> None:
         """Replace the vertex positions (topology unchanged).
@@ -390,21 +435,25 @@ class VertexEngine:
         self._mesh.positions[:] = new
         if check:
             code, index, value = self._check_code()
-            if code != K.CHECK_OK:
+            if code != _checks.CHECK_OK:
                 self._mesh.positions[:] = old
                 raise ValueError("set_vertices: " + describe_check(code, index, value,
                                                                    self._mesh.box))
         _, _, raw = self._mesh.geometry()
         if np.all(np.isfinite(raw)):
-            K.track_centroids(raw, self._cent, self._cent_img, *self._mesh.box)
+            _geometry.track_centroids(raw, self._cent, self._cent_img, *self._mesh.box)
         self._counters[2] = -1  # new positions: the next step checks for T1s again
+
+    def _geometry(self) -> tuple[np.ndarray, np.ndarray]:
+        A, P, _, _ = _geometry.geometry(self._mesh.positions, self._mesh.cell_vertices,
+                                        self._mesh.cell_sides, *self._mesh.box)
+        return A, P
 
     def energy(self) -> float:
         """Elastic energy U [energy] (SPEC §2)."""
-        A, P, _, _ = K.geometry(self._mesh.positions, self._mesh.cell_vertices,
-                                self._mesh.cell_sides, *self._mesh.box)
-        return float(K.energy(A, P, self._fpar[K.F_KA], self._A0, self._k,
-                              self._fpar[K.F_P0]))
+        A, P = self._geometry()
+        return float(_forces.energy(A, P, self._fpar[_params.F_KA], self._A0, self._k,
+                                    self._fpar[_params.F_P0]))
 
     def areas(self) -> np.ndarray:
         """Cell areas ``(N,)`` [length^2]."""
@@ -422,19 +471,25 @@ class VertexEngine:
         """Active forces lambda per vertex, ``(V, 2)`` [energy/length] (jtVM tensions along the
         edges, or SPVM ``f u(theta)``); the dynamics additionally subtract the mean total
         force when ``remove_mean_force`` is on."""
-        A, P, _, _ = K.geometry(self._mesh.positions, self._mesh.cell_vertices,
-                                self._mesh.cell_sides, *self._mesh.box)
-        _, f_act = K.forces(self._mesh.positions, self._mesh.vertex_neighbours,
-                            self._mesh.vertex_cells, self._mesh.vertex_edges, A, P, self._fpar,
-                            self._ipar[K.I_MODEL], self._tension, self._theta)
+        A, P = self._geometry()
+        m = self._mesh
+        _, f_act = _forces.forces(m.positions, m.vertex_neighbours, m.vertex_cells,
+                                  m.vertex_edges, A, P, self._fpar,
+                                  self._ipar[_params.I_MODEL], self._tension, self._theta)
         return f_act
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": -dU/dr, "active": lambda}`` per vertex, each ``(V, 2)``
+        [energy/length] (:meth:`interaction_forces`, :meth:`active_forces`)."""
+        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
 
     # ------------------------------------------------------------------ checks
     def _check_code(self) -> tuple[int, int, float]:
         m = self._mesh
-        code, index, value = K.check_mesh(m.positions, m.vertex_neighbours, m.vertex_cells,
-                                          m.vertex_edges, m.cell_vertices, m.cell_sides,
-                                          m.edge_vertices, *m.box)
+        code, index, value = _checks.check_mesh(m.positions, m.vertex_neighbours,
+                                                m.vertex_cells, m.vertex_edges,
+                                                m.cell_vertices, m.cell_sides,
+                                                m.edge_vertices, *m.box)
         return int(code), int(index), float(value)
 
     def check(self) -> None:
@@ -443,7 +498,7 @@ class VertexEngine:
         See :meth:`Mesh.check` for what is checked.
         """
         code, index, value = self._check_code()
-        if code != K.CHECK_OK:
+        if code != _checks.CHECK_OK:
             raise SimulationError(f"step {self._step} (t = {self.time:g}): "
                                   + describe_check(code, index, value, self._mesh.box))
         for name, arr in (("tension", self._tension), ("angle", self._theta),
@@ -463,6 +518,11 @@ class VertexEngine:
         out = self._noise_buf[:n]
         self._rng.standard_normal(out=out)
         return out
+
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` time steps (the :class:`~openactive.engine.Engine` contract; the
+        same as :meth:`step` with its full mesh check at the end)."""
+        self.step(steps)
 
     def step(self, n: int = 1, check: bool = True) -> None:
         """Advance ``n`` time steps (T1 checks on every step).
@@ -491,17 +551,17 @@ class VertexEngine:
         while done < n:
             b = min(block, n - done)
             noise = self._noise(b)
-            K.run_steps(m.positions, self._pos_tmp, m.vertex_neighbours, m.vertex_cells,
-                        m.vertex_edges, m.cell_vertices, m.cell_sides, m.edge_vertices,
-                        self._tension, self._theta, noise, np.int64(b),
-                        np.int64(self._step), self._fpar, self._ipar, self._t1_key,
-                        self._area, self._perim, self._cent, self._cent_img, self._force,
-                        self._force2, self._counters, self._status)
+            _step.run_steps(self._parallel, m.positions, self._pos_tmp, m.vertex_neighbours,
+                            m.vertex_cells, m.vertex_edges, m.cell_vertices, m.cell_sides,
+                            m.edge_vertices, self._tension, self._theta, noise, np.int64(b),
+                            np.int64(self._step), self._fpar, self._ipar, self._t1_key,
+                            self._area, self._perim, self._cent, self._cent_img, self._force,
+                            self._force2, self._counters, self._status)
             code, s, index = (int(x) for x in self._status)
-            if code != K.OK:
+            if code != _checks.OK:
                 bad_step = self._step + s
                 self._roll_back()
-                if code == K.ERR_AREA:
+                if code == _checks.ERR_AREA:
                     what = (f"cell {index} has a non-positive or non-finite area "
                             "(inverted cell or blow-up)")
                 else:
@@ -520,7 +580,6 @@ class VertexEngine:
                 raise SimulationError(f"{err}. The engine was reset to step {self._step}, its "
                                       "state before this call.") from None
 
-    # ------------------------------------------------------------------ state
     def _live_arrays(self) -> list[np.ndarray]:
         m = self._mesh
         return [m.positions, m.vertex_neighbours, m.vertex_cells, m.vertex_edges,
@@ -544,104 +603,31 @@ class VertexEngine:
         self._step = self._saved_step
         self._rng.bit_generator.state = self._saved_rng
 
-    def get_state(self) -> dict[str, np.ndarray]:
-        """Everything needed to continue the run bit-for-bit, as a dict of arrays (npz-ready).
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint(self) -> dict[str, np.ndarray]:
+        """Everything needed to continue the run bit for bit, as a dict of arrays
+        (npz-ready; keys :data:`openactive.vertex.state.STATE_KEYS`)."""
+        return _state.to_arrays(
+            model=self._model, parameters=self._parameters(), mesh=self._mesh,
+            tension=self._tension, theta=self._theta, centroids=self._cent,
+            centroid_images=self._cent_img, reference=self._reference, step=self._step,
+            time=self.time, counters=self._counters, rng=self._rng, t1_key=self._t1_key)
 
-        Keys: ``model``, ``parameters`` (0-d JSON strings), ``box``, ``vertices``, the topology
-        arrays, ``tension``, ``theta``, ``centroids``, ``centroid_images``, ``reference``,
-        ``step``, ``time``, ``t1_count``, ``t1_refused``, ``t1_checked_step`` (0-d),
-        ``rng_state`` (0-d JSON of the PCG64 state) and ``t1_key``.
-        """
-        m = self._mesh
-        return {
-            "model": np.array(self._model),
-            "parameters": np.array(json.dumps(self._parameters(), sort_keys=True)),
-            "box": np.array(m.box, dtype=np.float64),
-            "vertices": m.positions.copy(),
-            "vertex_neighbours": m.vertex_neighbours.copy(),
-            "vertex_cells": m.vertex_cells.copy(),
-            "vertex_edges": m.vertex_edges.copy(),
-            "cell_vertices": m.cell_vertices.copy(),
-            "cell_sides": m.cell_sides.copy(),
-            "edge_vertices": m.edge_vertices.copy(),
-            "tension": self._tension.copy(),
-            "theta": self._theta.copy(),
-            "centroids": self._cent.copy(),
-            "centroid_images": self._cent_img.copy(),
-            "reference": self._reference.copy(),
-            "step": np.array(self._step, dtype=np.int64),
-            "time": np.array(self.time, dtype=np.float64),
-            "t1_count": np.array(self._counters[0], dtype=np.int64),
-            "t1_refused": np.array(self._counters[1], dtype=np.int64),
-            "t1_checked_step": np.array(self._counters[2], dtype=np.int64),
-            "rng_state": np.array(json.dumps(self._rng.bit_generator.state)),
-            "t1_key": np.array([self._t1_key], dtype=np.uint64),
-        }
-
-    def set_state(self, state: dict[str, np.ndarray]) -> None:
-        """Restore a :meth:`get_state` dict (e.g. loaded from an npz checkpoint).
-
-        The engine must have been built with the same parameters.
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Load a :meth:`checkpoint` dict (e.g. read back from an npz file).
 
         Raises:
-            ValueError: a key is missing, a shape or the parameters do not match, or the
-                restored mesh is invalid (the engine is then unchanged).
+            SimulationError: the state is not a vertex checkpoint, is of another model, size
+                or parameters, or holds an invalid mesh (the engine is then unchanged).
         """
-        missing = [key for key in _STATE_KEYS if key not in state]
-        if missing:
-            raise ValueError(f"set_state: missing keys {missing}")
-        params = json.loads(str(np.asarray(state["parameters"])[()]))
-        mine = self._parameters()
-        diff = {key: (params.get(key), mine[key]) for key in mine if params.get(key) != mine[key]}
-        if diff:
-            raise ValueError("set_state: the state was made with other parameters "
-                             f"(state, engine): {diff}")
-        m = self._mesh
-        V, N, E = m.n_vertices, m.n_cells, m.n_edges
-        want = {
-            "vertices": (V, 2), "vertex_neighbours": (V, 3), "vertex_cells": (V, 3),
-            "vertex_edges": (V, 3), "cell_vertices": (N, MAX_SIDES), "cell_sides": (N,),
-            "edge_vertices": (E, 2), "centroids": (N, 2), "centroid_images": (N, 2),
-            "reference": (N, 2), "tension": self._tension.shape, "theta": self._theta.shape,
-        }
-        for key, shape in want.items():
-            if np.shape(state[key]) != shape:
-                raise ValueError(f"set_state: {key} must have shape {shape}, "
-                                 f"got {np.shape(state[key])}")
-        r = np.asarray(state["vertices"], dtype=np.float64)
-        if not (np.all(np.isfinite(r)) and np.all(r >= 0.0) and np.all(r <= m.box)):
-            raise ValueError("set_state: vertices must be finite and folded into the box "
-                             f"[0, {m.box[0]:g}] x [0, {m.box[1]:g}]")
-        new = Mesh(np.array(state["vertices"], dtype=np.float64),
-                   np.array(state["vertex_neighbours"], dtype=np.int64),
-                   np.array(state["vertex_cells"], dtype=np.int64),
-                   np.array(state["vertex_edges"], dtype=np.int64),
-                   np.array(state["cell_vertices"], dtype=np.int64),
-                   np.array(state["cell_sides"], dtype=np.int64),
-                   np.array(state["edge_vertices"], dtype=np.int64), m.box)
-        try:
-            new.check("set_state")
-        except SimulationError as err:
-            raise ValueError(str(err)) from None
-        try:
-            rng = np.random.Generator(np.random.PCG64())
-            rng.bit_generator.state = json.loads(str(np.asarray(state["rng_state"])[()]))
-        except (ValueError, TypeError, KeyError) as err:
-            raise ValueError(f"set_state: rng_state is not a PCG64 state: {err}") from None
-        self._restore(state, rng)
-
-    def _restore(self, state: dict[str, np.ndarray], rng: np.random.Generator | None = None,
-                 ) -> None:
-        """Copy a state into the engine without any checks (used to roll back)."""
-        if rng is None:
-            rng = np.random.Generator(np.random.PCG64())
-            rng.bit_generator.state = json.loads(str(np.asarray(state["rng_state"])[()]))
+        rng = _state.validate(state, model=self._model, parameters=self._parameters(),
+                              mesh=self._mesh, tension_shape=self._tension.shape,
+                              theta_shape=self._theta.shape)
         m = self._mesh
         # copies, so the caller's arrays are never aliased
         for name in ("positions", "vertex_neighbours", "vertex_cells", "vertex_edges",
                      "cell_vertices", "cell_sides", "edge_vertices"):
-            key = "vertices" if name == "positions" else name
-            getattr(m, name)[:] = np.asarray(state[key])
+            getattr(m, name)[:] = np.asarray(state["vertices" if name == "positions" else name])
         self._tension[:] = np.asarray(state["tension"], dtype=np.float64)
         self._theta[:] = np.asarray(state["theta"], dtype=np.float64)
         self._cent[:] = np.asarray(state["centroids"], dtype=np.float64)

@@ -1,11 +1,11 @@
 """Periodic polygonal tiling of the vertex model (SPEC §2): arrays, builder, geometry, checks.
 
 A :class:`Mesh` stores vertices, edges and cells in flat integer arrays that the Numba kernels
-of :mod:`openactive.vertex._kernels` use directly (layout in that module's docstring). Every
+of the vertex model use directly (layout in :mod:`openactive.vertex._geometry`). Every
 vertex is 3-fold; cells are anticlockwise polygons of 3 to :data:`MAX_SIDES` vertices.
 
 Cell numbering of the hexagonal tiling (the same as
-:func:`openactive.particles.initial.triangular_lattice`): cell ``i = row * n_x + col`` is the
+:func:`openactive.crystal.triangular_lattice`): cell ``i = row * n_x + col`` is the
 regular hexagon of area A0 centred at ``((col + (row % 2)/2 + 1/4) a, (row + 1/2) a sqrt(3)/2)``,
 ``a = sqrt(2/sqrt(3)) sqrt(A0)``, in the box ``Lx = n_x a``, ``Ly = n_y a sqrt(3)/2``
 (``Lx Ly = N A0``). The vertices of cell ``i`` are ``2 i`` (at 30 degrees from its centre) and
@@ -17,9 +17,10 @@ from __future__ import annotations
 import numpy as np
 
 from openactive.errors import SimulationError
-from openactive.vertex import _kernels as K
+from openactive.vertex import _checks as C
+from openactive.vertex import _geometry as G
 
-MAX_SIDES = K.MAX_SIDES
+MAX_SIDES = G.MAX_SIDES
 
 
 def lattice_spacing(A0: float = 1.0) -> float:
@@ -197,7 +198,7 @@ class Mesh:
         periodic image of the cell's first vertex (not unwrapped over time; see
         :meth:`openactive.vertex.engine.VertexEngine.centroids`).
         """
-        A, P, C, _ = K.geometry(self.positions, self.cell_vertices, self.cell_sides, *self.box)
+        A, P, C, _ = G.geometry(self.positions, self.cell_vertices, self.cell_sides, *self.box)
         return A, P, C
 
     def areas(self) -> np.ndarray:
@@ -237,40 +238,40 @@ class Mesh:
         Args:
             context: text put in front of the message (e.g. the step number).
         """
-        code, index, value = K.check_mesh(self.positions, self.vertex_neighbours,
+        code, index, value = C.check_mesh(self.positions, self.vertex_neighbours,
                                           self.vertex_cells, self.vertex_edges,
                                           self.cell_vertices, self.cell_sides,
                                           self.edge_vertices, *self.box)
-        if code != K.CHECK_OK:
+        if code != C.CHECK_OK:
             raise SimulationError((context + ": " if context else "")
                                   + describe_check(code, index, value, self.box))
 
 
 def describe_check(code: int, index: int, value: float, box: tuple[float, float]) -> str:
-    """Human-readable text for a :func:`_kernels.check_mesh` result."""
+    """Human-readable text for a :func:`openactive.vertex._checks.check_mesh` result."""
     Lx, Ly = box
     texts = {
-        K.CHECK_NONFINITE: f"vertex {index} has a non-finite position (NaN/inf: the run blew up)",
-        K.CHECK_VERTEX_NEIGHBOUR: f"vertex {index} has an invalid or repeated neighbour "
+        C.CHECK_NONFINITE: f"vertex {index} has a non-finite position (NaN/inf: the run blew up)",
+        C.CHECK_VERTEX_NEIGHBOUR: f"vertex {index} has an invalid or repeated neighbour "
         f"{int(value)} (it must be 3-fold with three distinct neighbours)",
-        K.CHECK_NOT_RECIPROCAL: f"vertex {index} lists neighbour {int(value)}, which does not "
+        C.CHECK_NOT_RECIPROCAL: f"vertex {index} lists neighbour {int(value)}, which does not "
         "list it back",
-        K.CHECK_VERTEX_EDGE: f"vertex {index} lists edge {int(value)}, whose ends do not match",
-        K.CHECK_SIDES: f"cell {index} has {int(value)} sides (allowed 3..{MAX_SIDES})",
-        K.CHECK_CELL_VERTEX: f"cell {index} lists an invalid or repeated vertex {int(value)}, "
+        C.CHECK_VERTEX_EDGE: f"vertex {index} lists edge {int(value)}, whose ends do not match",
+        C.CHECK_SIDES: f"cell {index} has {int(value)} sides (allowed 3..{MAX_SIDES})",
+        C.CHECK_CELL_VERTEX: f"cell {index} lists an invalid or repeated vertex {int(value)}, "
         "or one that does not list the cell",
-        K.CHECK_VERTEX_CELL: f"vertex {index} and cell {int(value)} disagree on the cell's "
+        C.CHECK_VERTEX_CELL: f"vertex {index} and cell {int(value)} disagree on the cell's "
         "vertex order",
-        K.CHECK_NOT_CLOSED: f"the polygon of cell {index} does not close (gap {value:.3g}): an "
+        C.CHECK_NOT_CLOSED: f"the polygon of cell {index} does not close (gap {value:.3g}): an "
         "edge is longer than half the box",
-        K.CHECK_AREA: f"cell {index} has non-positive area {value:.6g} (inverted or clockwise)",
-        K.CHECK_SELF_INTERSECTING: f"cell {index} is self-intersecting (edge {int(value)} "
+        C.CHECK_AREA: f"cell {index} has non-positive area {value:.6g} (inverted or clockwise)",
+        C.CHECK_SELF_INTERSECTING: f"cell {index} is self-intersecting (edge {int(value)} "
         "crosses another edge)",
-        K.CHECK_TOTAL_AREA: f"the cell areas add up to {value:.12g}, not the box area "
+        C.CHECK_TOTAL_AREA: f"the cell areas add up to {value:.12g}, not the box area "
         f"{Lx * Ly:.12g}",
-        K.CHECK_EDGE_TOO_LONG: f"an edge of vertex {index} has length {value:.4g} > "
+        C.CHECK_EDGE_TOO_LONG: f"an edge of vertex {index} has length {value:.4g} > "
         f"0.45 min(Lx, Ly) = {0.45 * min(Lx, Ly):.4g} (box too small for the minimum image)",
-        K.CHECK_COUNTS: f"the counts of vertices, edges and cell sides are inconsistent "
+        C.CHECK_COUNTS: f"the counts of vertices, edges and cell sides are inconsistent "
         f"({value:g})",
     }
     return "invalid vertex mesh: " + texts.get(int(code), f"unknown check code {code}")

@@ -19,7 +19,7 @@ two-sided cell; the model has no T2 extrusion) or if the four cells are not dist
 boxes). A cell may have at most :data:`openactive.vertex.mesh.MAX_SIDES` sides.
 T1s are checked at the start of every time step, and once more after the last step of each
 ``step(n)`` call, so that a state handed back has no edge below the threshold unless its T1 was
-refused (see :func:`openactive.vertex._kernels.run_steps`; each step's T1 pass runs exactly
+refused (see :func:`openactive.vertex._step.run_steps`; each step's T1 pass runs exactly
 once, however a run is split into calls).
 
 A T1 is also refused, and nothing changes, if one of the four cells would not be a simple
@@ -37,13 +37,13 @@ from __future__ import annotations
 import numpy as np
 
 from openactive.errors import SimulationError
-from openactive.vertex import _kernels as K
+from openactive.vertex import _checks, _params, _rng, _t1
 from openactive.vertex.mesh import MAX_SIDES, Mesh
 
 
 def t1_normals(key: int, step: int, n: int) -> np.ndarray:
     """The ``n`` standard normals that T1s at ``step`` would use for edges ``0..n-1``."""
-    return K.hash_normals(np.uint64(key), np.int64(step), np.int64(n))
+    return _rng.hash_normals(np.uint64(key), np.int64(step), np.int64(n))
 
 
 def t1_transitions(mesh: Mesh, threshold: float = 0.02, length: float = 0.022,
@@ -65,21 +65,17 @@ def t1_transitions(mesh: Mesh, threshold: float = 0.02, length: float = 0.022,
     Raises:
         SimulationError: if a cell would exceed MAX_SIDES sides.
     """
-    fpar = np.zeros(K.N_FPAR)
-    fpar[K.F_LX], fpar[K.F_LY] = mesh.box
-    fpar[K.F_F] = f
-    fpar[K.F_T1_THR] = threshold
-    fpar[K.F_T1_LEN] = length
+    fpar, _ = _params.pack(mesh.box, f=f, t1_threshold=threshold, t1_length=length)
     if tension is None:
-        model, tension = K.MODEL_SPVM, np.zeros(0)
+        model, tension = _params.MODEL_SPVM, np.zeros(0)
     else:
-        model = K.MODEL_JTVM
+        model = _params.MODEL_JTVM
     counters = np.zeros(2, dtype=np.int64)
-    code, edge = K.t1_pass(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
-                           mesh.vertex_edges, mesh.cell_vertices, mesh.cell_sides,
-                           mesh.edge_vertices, tension, fpar, model, np.uint64(key),
-                           np.int64(step), counters)
-    if code != K.OK:
+    code, edge = _t1.t1_pass(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
+                             mesh.vertex_edges, mesh.cell_vertices, mesh.cell_sides,
+                             mesh.edge_vertices, tension, fpar, model, np.uint64(key),
+                             np.int64(step), counters)
+    if code != _checks.OK:
         raise SimulationError(f"T1 on edge {edge} would give a cell more than {MAX_SIDES} "
                               "sides")
     return int(counters[0]), int(counters[1])

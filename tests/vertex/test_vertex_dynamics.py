@@ -58,10 +58,10 @@ def test_spvm_active_forces():
 
 def test_ou_update_is_the_exact_formula():
     """One step reproduces T <- T e^{-dt/tau} + f sqrt(1 - e^{-2dt/tau}) xi with the engine's
-    own normals (the PCG64 stream restored from get_state)."""
+    own normals (the PCG64 stream restored from checkpoint)."""
     f, tau, dt = 0.05, 5.0, 0.01
     eng = VertexEngine(model="jtvm", n_x=4, n_y=4, f=f, tau=tau, dt=dt, seed=4)
-    state = eng.get_state()
+    state = eng.checkpoint()
     rng = np.random.Generator(np.random.PCG64())
     rng.bit_generator.state = json.loads(str(state["rng_state"]))
     xi = rng.standard_normal(eng.n_edges)
@@ -109,7 +109,7 @@ def test_spvm_angle_diffusion(D_r, expected):
     """<(theta(t+s) - theta(t))^2> = 2 D_r s; D_r defaults to SPEC's 1/(2 tau)."""
     tau, dt = 5.0, 0.05
     eng = VertexEngine(model="spvm", n_x=6, n_y=6, f=0.0, tau=tau, dt=dt, seed=6, D_r=D_r)
-    assert eng.conventions()["D_r"] == pytest.approx(expected)
+    assert eng.metadata()["D_r"] == pytest.approx(expected)
     window = 100  # s = 5
     th = [eng.angles]
     for _ in range(40):

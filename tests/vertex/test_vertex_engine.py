@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from openactive.crystal import triangular_lattice
 from openactive.errors import SimulationError
-from openactive.particles.initial import triangular_lattice
 from openactive.vertex.engine import VertexEngine
 from openactive.vertex.mesh import lattice_spacing
 
@@ -43,7 +43,7 @@ def test_same_seed_same_trajectory(model):
     for eng in (a, b, c):
         eng.step(3000)
     assert a.t1_count > 0
-    assert_same_state(a.get_state(), b.get_state())
+    assert_same_state(a.checkpoint(), b.checkpoint())
     assert not np.array_equal(a.vertices(), c.vertices())
 
 
@@ -56,15 +56,15 @@ def test_checkpoint_resume_is_exact(model, integrator, tmp_path):
     whole.step(4000)
     first = VertexEngine(**kw)
     first.step(1234)
-    np.savez(tmp_path / "checkpoint.npz", **first.get_state())
+    np.savez(tmp_path / "checkpoint.npz", **first.checkpoint())
     with np.load(tmp_path / "checkpoint.npz") as data:
         state = {key: data[key] for key in data.files}
     resumed = VertexEngine(**kw)
-    resumed.set_state(state)
+    resumed.restore(state)
     assert resumed.step_count == 1234 and resumed.t1_count == first.t1_count
     resumed.step(4000 - 1234)
     assert whole.t1_count > 0
-    assert_same_state(whole.get_state(), resumed.get_state())
+    assert_same_state(whole.checkpoint(), resumed.checkpoint())
     np.testing.assert_array_equal(whole.centroids(), resumed.centroids())
 
 
@@ -74,7 +74,7 @@ def test_splitting_a_run_changes_nothing():
     for n in (1, 999, 7, 1993):
         b.step(n)
     assert a.t1_count > 0
-    assert_same_state(a.get_state(), b.get_state())
+    assert_same_state(a.checkpoint(), b.checkpoint())
 
 
 def test_parallel_kernels_give_identical_results():
@@ -84,7 +84,7 @@ def test_parallel_kernels_give_identical_results():
     a.step(100)
     b.step(100)
     assert a.t1_count > 0
-    assert_same_state(a.get_state(), b.get_state())
+    assert_same_state(a.checkpoint(), b.checkpoint())
 
 
 def test_centroids_are_unwrapped():
@@ -122,7 +122,7 @@ def test_forces_and_energy_surface():
     assert F.shape == lam.shape == (eng.n_vertices, 2)
     assert np.isfinite(eng.energy()) and eng.energy() > 0
     assert abs(lam.sum(0)).max() < 1e-12
-    c = eng.conventions()
+    c = eng.metadata()
     assert c["tension_variance"] == pytest.approx(0.09)
     assert c["model"] == "jtvm" and c["t1_threshold"] == 0.02
     assert "VertexEngine(model='jtvm'" in repr(eng)
@@ -130,10 +130,10 @@ def test_forces_and_energy_surface():
 
 def test_study_conventions_are_recorded():
     eng = VertexEngine(model="spvm", n_x=4, n_y=4, f=0.02, tau=5.0, dt=0.01, D_r=0.2)
-    assert eng.conventions()["D_r_convention"].startswith("study")
+    assert eng.metadata()["D_r_convention"].startswith("study")
     eng = VertexEngine(model="spvm", n_x=4, n_y=4, f=0.02, tau=5.0, dt=0.01)
-    assert eng.conventions()["D_r"] == pytest.approx(0.1)
-    assert eng.conventions()["D_r_convention"].startswith("SPEC")
+    assert eng.metadata()["D_r"] == pytest.approx(0.1)
+    assert eng.metadata()["D_r_convention"].startswith("SPEC")
 
 
 GOOD = dict(model="jtvm", n_x=4, n_y=4, f=0.1, tau=5.0, dt=0.01)
@@ -175,7 +175,7 @@ def test_bad_step_and_vertices():
 def test_invalid_mesh_is_reported_and_rolled_back():
     eng = VertexEngine(**GOOD)
     eng.step(10)
-    good = eng.get_state()
+    good = eng.checkpoint()
     flipped = eng.vertices()
     a, b = eng.mesh.cell_vertices[3, 1], eng.mesh.cell_vertices[3, 2]
     flipped[[a, b]] = flipped[[b, a]]
@@ -186,7 +186,7 @@ def test_invalid_mesh_is_reported_and_rolled_back():
         eng.step(5)
     assert eng.step_count == 10
     np.testing.assert_array_equal(eng.vertices(), flipped)  # the state before the call
-    eng.set_state(good)
+    eng.restore(good)
     eng.step(5)
     assert eng.step_count == 15
 
@@ -195,22 +195,35 @@ def test_blow_up_is_reported_and_rolled_back():
     eng = VertexEngine(model="jtvm", n_x=4, n_y=4, f=0.0, tau=5.0, dt=2.0)  # unstable dt
     rng = np.random.default_rng(0)
     eng.set_vertices(eng.vertices() + 0.05 * rng.standard_normal((eng.n_vertices, 2)))
-    before = eng.get_state()
+    before = eng.checkpoint()
     with pytest.raises(SimulationError, match="invalid vertex mesh at step"):
         eng.step(200)
-    assert_same_state(eng.get_state(), before)
+    assert_same_state(eng.checkpoint(), before)
 
 
-def test_set_state_errors():
+def test_restore_errors_say_what_does_not_match():
     eng = VertexEngine(**GOOD)
-    state = eng.get_state()
-    with pytest.raises(ValueError, match="missing keys"):
-        eng.set_state({k: v for k, v in state.items() if k != "tension"})
-    other = VertexEngine(**dict(GOOD, f=0.2)).get_state()
-    with pytest.raises(ValueError, match="other parameters"):
-        eng.set_state(other)
+    state = eng.checkpoint()
+    before = eng.checkpoint()
+    with pytest.raises(SimulationError, match="not a vertex-model checkpoint.*tension"):
+        eng.restore({k: v for k, v in state.items() if k != "tension"})
+    with pytest.raises(SimulationError, match="not a vertex-model checkpoint"):
+        eng.restore({"openmm_checkpoint": np.zeros(3, np.uint8), "reference": state["reference"],
+                     "platform": np.array("CPU")})  # a disk engine's checkpoint
+    spvm = VertexEngine(**dict(GOOD, model="spvm")).checkpoint()
+    with pytest.raises(SimulationError, match="model 'spvm'; this engine runs 'jtvm'"):
+        eng.restore(spvm)
+    bigger = VertexEngine(**dict(GOOD, n_x=6)).checkpoint()
+    with pytest.raises(SimulationError, match="6 x 4 cells; this engine has 4 x 4"):
+        eng.restore(bigger)
+    other = VertexEngine(**dict(GOOD, f=0.2)).checkpoint()
+    with pytest.raises(SimulationError, match="other parameters.*'f': \\(0.2, 0.1\\)"):
+        eng.restore(other)
     broken = dict(state, vertex_neighbours=np.zeros_like(state["vertex_neighbours"]))
-    with pytest.raises(ValueError, match="invalid vertex mesh"):
-        eng.set_state(broken)
-    with pytest.raises(ValueError, match="shape"):
-        eng.set_state(dict(state, tension=np.zeros(3)))
+    with pytest.raises(SimulationError, match="invalid vertex mesh"):
+        eng.restore(broken)
+    with pytest.raises(SimulationError, match="tension must have shape"):
+        eng.restore(dict(state, tension=np.zeros(3)))
+    with pytest.raises(SimulationError, match="rng_state"):
+        eng.restore(dict(state, rng_state=np.array('{"bit_generator": "MT19937"}')))
+    assert_same_state(eng.checkpoint(), before)  # every refusal left the engine unchanged

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from openactive.crystal import triangular_lattice
 from openactive.errors import SimulationError
-from openactive.particles.initial import triangular_lattice
 from openactive.vertex.mesh import Mesh, lattice_spacing
 
 P_HEX = np.sqrt(2.0 * np.sqrt(3.0)) * 2.0  # perimeter of the unit-area regular hexagon

@@ -10,7 +10,7 @@ import pytest
 import openactive
 from openactive import SceneError, SimulationError
 from openactive.cli import main
-from openactive.particles.initial import triangular_lattice
+from openactive.crystal import triangular_lattice
 
 
 def scene(**kw):
