@@ -1,79 +1,85 @@
 """Simulation: a scene's engine, its writers, the run loop, checkpoints and resume.
 
 The loop follows HOOMD's order (step, then the writers that are due) and OpenMM's reporter
-protocol: frames every ``output_every`` steps, a checkpoint every ``checkpoint_every`` steps.
-Every chunk of steps ends with a blow-up check; a blow-up raises
-:class:`~openactive.SimulationError` and leaves the last good checkpoint in place. Ctrl-C writes
-a checkpoint at the current step, so ``openactive resume DIR`` carries on and gives the same
-result as an uninterrupted run with the same seed.
+protocol: each writer has a trigger, and the simulation builds one :class:`~openactive.Frame`
+for every step at which some writer is due. Every chunk of steps ends with a blow-up check; a
+blow-up raises :class:`~openactive.SimulationError` and leaves the last good checkpoint in
+place. Ctrl-C (SIGINT) is deferred to the end of the current chunk, where a checkpoint is
+written, so ``openactive resume DIR`` carries on and gives the same result as an uninterrupted
+run with the same seed. The simulation never asks which model it runs: everything goes through
+the engine contract of :mod:`openactive.engine`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import platform
-import shutil
+import signal
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from openactive import run_directory as layout
+from openactive._version import __version__
+from openactive.atomic import atomic_save_npz
+from openactive.engine import Engine, engine_class
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
-from openactive.scene import LATTICE_MODELS, PARTICLE_MODELS, VERTEX_MODELS, Scene
-from openactive.writers._atomic import atomic_save_npz, atomic_write_json
+from openactive.run_directory import RunDirectory
+from openactive.scene import Scene
+from openactive.trigger import Periodic
 from openactive.writers.checkpoint import read_checkpoint, write_checkpoint
-from openactive.writers.trajectory import TrajectoryWriter, write_topology
+from openactive.writers.writer import Writer
 
 try:  # Python >= 3.11
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
-CHECKPOINT_NAME = "checkpoint.npz"
+#: Longest chunk of steps between two looks at Ctrl-C and the blow-up check.
+MAX_CHUNK = 1000
 
 
-def make_engine(scene: Scene) -> Any:
-    """The engine of ``scene.model``: OpenMM disks, Numba vertex tissue or the exact lattice."""
-    if scene.model in PARTICLE_MODELS:
-        from openactive.particles.engine import ParticleEngine
-
-        return ParticleEngine(scene)
+def make_engine(scene: Scene) -> Engine:
+    """The engine of ``scene.model`` (from the registry of :mod:`openactive.engine`)."""
+    cls = engine_class(scene.model)
     try:
-        if scene.model in VERTEX_MODELS:
-            from openactive.vertex.engine import VertexEngine
-
-            return VertexEngine(
-                model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
-                f=scene.force_prefactor * scene.f, tau=scene.tau_value, dt=scene.dt,
-                s0=scene.s0, k=scene.k, A0=scene.A0, zeta=scene.zeta,
-                t1_threshold=scene.t1_threshold, t1_length=scene.t1_length,
-                D_r=scene.D_r_value, integrator=scene.integrator,
-                remove_mean_force=scene.remove_mean_force, seed=scene.seed)
-        if scene.model in LATTICE_MODELS:
-            from openactive.lattice.engine import LatticeEngine
-
-            return LatticeEngine(
-                n_x=scene.n_x, n_y=scene.n_y, noise=scene.noise, sigma=scene.sigma,
-                f=scene.force_prefactor * scene.f, tau=scene.tau_value, k=scene.k,
-                zeta=scene.zeta, gamma=scene.gamma, T1=scene.T1, T2=scene.T2, dt=scene.dt,
-                seed=scene.seed)
+        return cls.from_scene(scene)
     except ValueError as exc:
         if isinstance(exc, SceneError):
             raise
         raise SceneError(f"scene rejected by the {scene.model} engine: {exc}") from exc
-    raise SceneError(f"scene key 'model' = {scene.model!r} has no engine")  # pragma: no cover
+
+
+def _threads(scene: Scene) -> int | None:
+    """Apply the scene's ``threads`` to every thread pool (``openactive.threads``)."""
+    try:
+        from openactive import threads
+    except ImportError:  # pragma: no cover - the module is optional during the redesign
+        return scene.threads
+    return threads.configure(scene.threads)
 
 
 class Simulation:
     """Run a :class:`~openactive.Scene`.
+
+    A run directory is locked (an exclusive ``flock``) from the moment it is opened until the
+    end of each :meth:`run`, so two processes never write one directory.
 
     Args:
         scene: a Scene, or keyword arguments for one.
         output: a run directory to write (None: run in memory only). An existing directory
             that already holds a run is an error; use :meth:`resume` to continue it.
         progress: show a progress bar (simulated time, steps/s, ETA) during :meth:`run`.
+
+    Attributes:
+        writers: the writers fired by their triggers after each step (frames, DCD, GSD for a
+            run directory, as the scene's ``formats`` say); append your own.
 
     Example:
         >>> import openactive
@@ -93,54 +99,47 @@ class Simulation:
             raise TypeError(f"scene must be an openactive.Scene, got {type(scene).__name__}")
         self.scene = scene
         self.progress = progress
+        self.threads = _threads(scene)
         self.engine = make_engine(scene)
-        self.directory: Path | None = None
-        self._writer: TrajectoryWriter | None = None
+        self.directory: RunDirectory | None = None
+        self.writers: list[Writer] = []
         self._segments = 0
         self._wall = 0.0
         self._steps_run = 0
         self._last_frame_step = -1
-        self._last_positions: np.ndarray | None = None
+        self._interrupted = False
         if output is not None:
-            self._open(Path(output), fresh=True)
+            self._check_run_length()
+            self._open(RunDirectory(output), fresh=True)
 
     # ------------------------------------------------------------------------ state access
     def state(self) -> Frame:
         """The current :class:`~openactive.frame.Frame` (positions unwrapped, float64)."""
-        e = self.engine
-        angles = e.angles() if self.scene.model in PARTICLE_MODELS else None
-        vertices = e.vertices() if self.scene.model in VERTEX_MODELS else None
-        return Frame(positions=e.positions(), angles=angles, vertices=vertices,
-                     box=tuple(float(v) for v in e.box), time=e.time, step_count=e.step_count)
+        return self.engine.state()
 
     def set_positions(self, positions: np.ndarray) -> None:
-        """Set ``(N, 2)`` positions [length] (disk models; use :meth:`set_vertices` for
-        tissues)."""
-        if not hasattr(self.engine, "set_positions"):
-            raise SimulationError(f"model {self.scene.model!r} cannot set positions directly"
-                                  + ("; use set_vertices" if self.scene.model in VERTEX_MODELS
-                                     else ""))
-        self.engine.set_positions(positions)
+        """Set ``(N, 2)`` positions [length] (disks and lattice sites)."""
+        self.engine.set_state(positions=positions)
 
     def set_angles(self, angles: np.ndarray) -> None:
         """Set ``(N,)`` orientations [rad] (disk models)."""
-        if self.scene.model not in PARTICLE_MODELS:
-            raise SimulationError(f"model {self.scene.model!r} has no particle angles")
-        self.engine.set_angles(angles)
+        self.engine.set_state(angles=angles)
 
     def set_vertices(self, vertices: np.ndarray) -> None:
         """Set ``(V, 2)`` vertex positions [length] (vertex models)."""
-        if not hasattr(self.engine, "set_vertices"):
-            raise SimulationError(f"model {self.scene.model!r} has no vertices")
-        self.engine.set_vertices(vertices)
+        self.engine.set_state(vertices=vertices)
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": -dU/dr, "active": lambda}`` at the current state [energy/length]."""
+        return self.engine.forces()
 
     def interaction_forces(self) -> np.ndarray:
         """-dU/dr at the current state [energy/length]: ``(N, 2)`` disks, ``(V, 2)`` vertices."""
-        return self.engine.interaction_forces()
+        return self.engine.forces()["interaction"]
 
     def active_forces(self) -> np.ndarray:
         """The active forces lambda at the current state [energy/length]."""
-        return self.engine.active_forces()
+        return self.engine.forces()["active"]
 
     def energy(self) -> float:
         """Potential energy U [energy]."""
@@ -157,46 +156,87 @@ class Simulation:
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
             raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
         end = self.engine.step_count + int(steps)
-        every = self.scene.output_every
+        if self.directory is not None:
+            self.directory.lock()
         bar = self._progress_bar(int(steps))
-        self._last_positions = self._check(None)
+        last = self._check(None)
         t0 = time.perf_counter()
         status = "completed"
         try:
-            while self.engine.step_count < end:
-                now = self.engine.step_count
-                stop = min(end, (now // every + 1) * every)
-                self.engine.step(stop - now)
-                self._steps_run += stop - now
-                self._last_positions = self._check(self._last_positions)
-                self._after_chunk()
-                if bar is not None:
-                    bar.update(stop - now)
-                    bar.set_postfix_str(f"t={self.engine.time:.6g}", refresh=False)
+            with self._deferred_interrupt():
+                while self.engine.step_count < end:
+                    now = self.engine.step_count
+                    stop = min(end, self._next_stop(now))
+                    self.engine.run(stop - now)
+                    self._steps_run += stop - now
+                    last = self._check(last)
+                    self._after_chunk()
+                    if bar is not None:
+                        bar.update(stop - now)
+                        bar.set_postfix_str(f"t={self.engine.time:.6g}", refresh=False)
+                    if self._interrupted:
+                        raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
             if self.directory is not None:
-                self._write_frame_if_due()
-                self._save_checkpoint()
+                self._save_checkpoint(status)
             raise
         except SimulationError as exc:
             status = f"failed: {exc}"
             raise
+        except OSError as exc:
+            status = f"failed: {exc}"
+            raise SimulationError(f"cannot write the run directory: {exc}") from None
         finally:
             self._wall += time.perf_counter() - t0
             if bar is not None:
                 bar.close()
             if self.directory is not None:
-                if status == "completed":
-                    self._save_checkpoint()
-                self._write_metadata(status)
+                try:
+                    if status == "completed":
+                        self._save_checkpoint(status)
+                    else:
+                        with contextlib.suppress(OSError):
+                            self._write_metadata(status)
+                finally:
+                    self.directory.unlock()
+
+    def _next_stop(self, now: int) -> int:
+        """The next step at which a writer or the checkpoint is due (chunks end there)."""
+        stops = [now + MAX_CHUNK, Periodic(self.scene.output_every).next_after(now)]
+        for w in self.writers:
+            nxt = w.trigger.next_after(now)
+            if nxt is not None:
+                stops.append(nxt)
+        if self.directory is not None:
+            stops.append(Periodic(self.scene.checkpoint_every).next_after(now))
+        return min(stops)
+
+    @contextlib.contextmanager
+    def _deferred_interrupt(self) -> Iterator[None]:
+        """SIGINT sets a flag that the loop reads at the end of each chunk (a second Ctrl-C
+        interrupts at once). Only in the main thread; elsewhere signals stay as they are."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        self._interrupted = False
+
+        def handler(signum: int, frame: Any) -> None:
+            self._interrupted = True
+            signal.signal(signal.SIGINT, previous)
+
+        previous = signal.signal(signal.SIGINT, handler)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGINT, previous)
 
     def _check(self, previous: np.ndarray | None) -> np.ndarray:
         """Blow-up check after each chunk: a NaN, or a particle (cell) that moved more than half
         a box since ``previous``; then the engine's own checks (e.g. a valid vertex mesh).
         Returns the current positions."""
         e = self.engine
-        pos = e.positions()
+        pos = e.state().positions
         finite = np.all(np.isfinite(pos), axis=1)
         if not finite.all():
             raise SimulationError(
@@ -208,24 +248,26 @@ class Simulation:
             if jump.max() > half:
                 raise SimulationError(
                     f"blow-up at step {e.step_count}: particle {int(np.argmax(jump))} moved "
-                    f"{jump.max():.3g} in one output interval, more than half the box "
+                    f"{jump.max():.3g} in one chunk of steps, more than half the box "
                     f"({half:.3g}); lower dt (now {self.scene.dt}) or f (now {self.scene.f})")
-        if hasattr(e, "check"):
-            e.check()
+        e.check()
         return pos
 
     def _after_chunk(self) -> None:
-        if self._writer is None:
-            return
-        self._write_frame_if_due()
-        if self.engine.step_count % self.scene.checkpoint_every == 0:
-            self._save_checkpoint()
+        self._fire_writers()
+        if (self.directory is not None
+                and self.engine.step_count % self.scene.checkpoint_every == 0):
+            self._save_checkpoint("running")
 
-    def _write_frame_if_due(self) -> None:
-        assert self._writer is not None
+    def _fire_writers(self) -> None:
         step = self.engine.step_count
-        if self._writer.due(step) and step != self._last_frame_step:
-            self._writer.write(self.state())
+        if step == self._last_frame_step:
+            return
+        due = [w for w in self.writers if w.trigger(step)]
+        if due:
+            frame = self.engine.state()
+            for w in due:
+                w.write(frame)
             self._last_frame_step = step
 
     def _progress_bar(self, total: int) -> Any:
@@ -236,10 +278,23 @@ class Simulation:
         return tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
                     desc=f"{self.scene.model} N={self.scene.n}", mininterval=0.5)
 
+    def close(self) -> None:
+        """Flush and close the writers and release the run directory's lock."""
+        for w in self.writers:
+            w.close()
+        if self.directory is not None:
+            self.directory.unlock()
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     # ------------------------------------------------------------------------ checkpoints
     def checkpoint(self, path: str | Path) -> None:
         """Write an exact checkpoint (scene + engine state with its RNG state) to ``path``."""
-        write_checkpoint(Path(path), self.scene.to_dict(), self.engine.get_state(),
+        write_checkpoint(Path(path), self.scene.to_dict(), self.engine.checkpoint(),
                          self._segments)
 
     @classmethod
@@ -247,68 +302,103 @@ class Simulation:
         """Continue from a checkpoint file, or from a run directory (outputs re-attached).
 
         Trajectory segments written after the directory's last checkpoint are discarded, so the
-        continued run reproduces the uninterrupted one exactly.
+        continued run reproduces the uninterrupted one exactly. The directory's segments are
+        checked first (present, loadable, contiguous, of the right N); a bad one is named.
         """
         p = Path(path)
-        directory = p if p.is_dir() else None
-        checkpoint = p / CHECKPOINT_NAME if directory is not None else p
-        if directory is not None and not checkpoint.is_file():
-            raise SimulationError(f"{str(p)!r} holds no {CHECKPOINT_NAME}: not a resumable "
-                                  "openactive run directory")
-        scene_toml, state, segments = read_checkpoint(checkpoint)
-        try:
-            scene = Scene.from_dict(tomllib.loads(scene_toml))
-        except (SceneError, tomllib.TOMLDecodeError) as exc:
-            raise SimulationError(f"checkpoint {str(checkpoint)!r} holds a bad scene: {exc}") \
-                from exc
-        sim = cls(scene, progress=progress)
-        sim.engine.set_state(state)
-        sim._segments = segments
+        directory = RunDirectory(p) if p.is_dir() else None
         if directory is not None:
-            sim._open(directory, fresh=False)
+            directory.open_existing()
+        checkpoint = directory.file(layout.CHECKPOINT) if directory is not None else p
+        try:
+            scene_toml, state, segments = read_checkpoint(checkpoint)
+            try:
+                scene = Scene.from_dict(tomllib.loads(scene_toml))
+            except (SceneError, tomllib.TOMLDecodeError) as exc:
+                raise SimulationError(f"checkpoint {str(checkpoint)!r} holds a bad scene: "
+                                      f"{exc}") from exc
+            if directory is not None:
+                _match_directory(directory, scene, checkpoint)
+            sim = cls(scene, progress=progress)
+            sim.engine.restore(state)
+            sim._segments = segments
+            if directory is not None:
+                directory.validate_segments(segments, scene.n, scene.output_every)
+                sim._open(directory, fresh=False)
+        except BaseException:
+            if directory is not None:
+                directory.unlock()
+            raise
         return sim
 
-    def _save_checkpoint(self) -> None:
-        assert self._writer is not None and self.directory is not None
-        if self._writer.flush(self._segments):
+    def _save_checkpoint(self, status: str) -> None:
+        assert self.directory is not None
+        step = self.engine.step_count
+        if step != self._last_frame_step and any(w.trigger(step) for w in self.writers):
+            self._fire_writers()
+        flushed = [w.flush(self._segments) for w in self.writers]
+        if any(flushed):
             self._segments += 1
-        write_checkpoint(self.directory / CHECKPOINT_NAME, self.scene.to_dict(),
-                         self.engine.get_state(), self._segments)
+        write_checkpoint(self.directory.file(layout.CHECKPOINT), self.scene.to_dict(),
+                         self.engine.checkpoint(), self._segments)
+        self._write_metadata(status)
 
     # ------------------------------------------------------------------------ directory
-    def _open(self, directory: Path, fresh: bool) -> None:
+    def _check_run_length(self) -> None:
+        total, every = self.scene.total_steps, self.scene.output_every
+        if every > total:
+            raise SceneError(f"scene key 'output_every' = {every} exceeds the run length "
+                             f"({total} steps): the run would write only its initial frame; "
+                             f"lower output_every or lengthen the run")
+
+    def _open(self, directory: RunDirectory, fresh: bool) -> None:
         if fresh:
-            if (directory / CHECKPOINT_NAME).exists() or (directory / "frames").exists():
-                raise SimulationError(
-                    f"{str(directory)!r} already holds a run; continue it with `openactive "
-                    "resume` or choose another output directory")
-            directory.mkdir(parents=True, exist_ok=True)
-            self.scene.save(directory / "scene.toml", resolved=True)
-            reference = self.engine.reference()
-            atomic_save_npz(directory / "reference.npz", r0=reference,
-                            box=np.asarray(self.engine.box, dtype=np.float64),
-                            n_x=np.int64(self.scene.n_x), n_y=np.int64(self.scene.n_y))
-            write_topology(directory / "topology.pdb", reference, tuple(self.engine.box))
+            directory.create()
+            try:
+                self.scene.save(directory.file(layout.SCENE), resolved=True)
+                atomic_save_npz(directory.file(layout.REFERENCE), r0=self.engine.reference(),
+                                box=np.asarray(self.engine.box, dtype=np.float64),
+                                n_x=np.int64(self.scene.n_x), n_y=np.int64(self.scene.n_y))
+            except OSError as exc:
+                directory.unlock()
+                raise SimulationError(f"cannot write the run directory {str(directory.path)!r}:"
+                                      f" {exc.strerror or exc}") from None
         else:
-            for sub in ("frames", "trajectory"):
-                folder = directory / sub
-                if folder.is_dir():
-                    for seg in folder.iterdir():
-                        stem = seg.name.split(".")[0]
-                        if not stem.isdigit() or int(stem) >= self._segments:
-                            seg.unlink() if seg.is_file() else shutil.rmtree(seg)
+            directory.truncate(self._segments)
         self.directory = directory
-        self._writer = TrajectoryWriter(directory, self.scene.output_every)
+        self.writers = self._default_writers(directory) + self.writers
+        for w in self.writers:
+            w.truncate(self._segments)
         self._last_frame_step = self.engine.step_count if not fresh else -1
         if fresh:
-            self._write_frame_if_due()  # write_at_start
-            self._save_checkpoint()
-            self._write_metadata("running")
+            try:
+                self._fire_writers()  # write_at_start
+                self._save_checkpoint("running")
+            except OSError as exc:
+                directory.unlock()
+                raise SimulationError(f"cannot write the run directory {str(directory.path)!r}:"
+                                      f" {exc.strerror or exc}") from None
+
+    def _default_writers(self, directory: RunDirectory) -> list[Writer]:
+        """The writers of the scene's ``formats``."""
+        from openactive.writers.dcd import DCDWriter
+        from openactive.writers.frames import FrameWriter
+
+        trigger = Periodic(self.scene.output_every)
+        out: list[Writer] = []
+        formats = self.scene.formats
+        if "npz" in formats:
+            out.append(FrameWriter(directory, trigger))
+        if "dcd" in formats:
+            out.append(DCDWriter(directory, trigger, self.engine.reference(), self.engine.box))
+        if "gsd" in formats:
+            gsd = _gsd_writer(directory, trigger, self)
+            if gsd is not None:
+                out.append(gsd)
+        return out
 
     def _write_metadata(self, status: str) -> None:
         assert self.directory is not None
-        from openactive import __version__
-
         steps = self.engine.step_count
         meta = {
             "openactive_version": __version__,
@@ -317,13 +407,42 @@ class Simulation:
             "n": self.scene.n,
             "seed": self.scene.seed,
             "dt": self.scene.dt,
-            "conventions": {**self.scene.conventions(), **self.engine.conventions()},
+            "threads": self.threads,
+            "formats": list(self.scene.formats),
+            "conventions": {**self.scene.conventions(), **self.engine.metadata()},
             "status": status,
             "step_count": steps,
+            "total_steps": self.scene.total_steps,
+            "segments": self._segments,
             "time": self.engine.time,
             "wall_time_s": self._wall,
             "steps_per_s": self._steps_run / self._wall if self._wall > 0 else None,
             "written": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         }
-        atomic_write_json(self.directory / "metadata.json", meta)
+        self.directory.write_metadata(meta)
 
+
+def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation) -> Writer | None:
+    """The GSD writer, when its module is installed (``gsd``)."""
+    try:
+        from openactive.writers.gsd import GSDWriter
+    except ImportError:
+        return None
+    return GSDWriter(directory, trigger, scene=sim.scene.resolved(),
+                     reference=sim.engine.reference())
+
+
+def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) -> None:
+    """The checkpoint's scene must be the directory's (a checkpoint copied from another run
+    is refused)."""
+    path = directory.file(layout.SCENE)
+    try:
+        saved = Scene.from_dict(tomllib.loads(path.read_text())).resolved()
+    except (OSError, tomllib.TOMLDecodeError, SceneError) as exc:
+        raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
+    if saved != scene.resolved():
+        diff = sorted(k for k in set(saved) | set(scene.resolved())
+                      if saved.get(k) != scene.resolved().get(k))
+        raise SimulationError(f"checkpoint {str(checkpoint)!r} does not belong to this run "
+                              f"directory: its scene differs from {layout.SCENE} in "
+                              f"{', '.join(diff)}")

@@ -4,7 +4,7 @@ Equation of motion (SPEC §3)::
 
     zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i
 
-on the n_x x n_y triangular lattice of :func:`openactive.particles.initial.triangular_lattice`
+on the n_x x n_y triangular lattice of :func:`openactive.crystal.triangular_lattice`
 (site ``i = row * n_x + col``), periodic, driven by OU stress noise, OU force noise or white
 FDT noise (conventions: :mod:`openactive.theory.lattice`). With
 ``u_q = sum_i exp(-i q . r_i^0) u_i`` every mode obeys the linear SDE
@@ -23,17 +23,25 @@ from __future__ import annotations
 
 import json
 from math import factorial
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.special import gammainc
 
-from openactive.particles.initial import triangular_lattice
-from openactive.theory.lattice import (
-    NOISES,
-    _kernel_from_angles,
-    lattice_spectrum,
-    mode_angles,
+from openactive.crystal import (
+    lattice_fft,
+    lattice_ifft,
+    lattice_laplacian_symbol,
+    lattice_wavevectors,
+    mode_phases,
+    triangular_lattice,
 )
+from openactive.errors import SimulationError
+from openactive.frame import Frame
+from openactive.theory.lattice import NOISES, lattice_spectrum
+
+if TYPE_CHECKING:  # pragma: no cover
+    from openactive.scene import Scene
 
 __all__ = ["LatticeEngine", "ou_driven_update", "white_update"]
 
@@ -223,10 +231,7 @@ class LatticeEngine:
         self._r0, box = triangular_lattice(self._n_x, self._n_y, self._a)
         self._box = (float(box[0]), float(box[1]))
         self._n_xr = self._n_x // 2 + 1
-        parity = np.arange(self._n_y) % 2
-        m = np.arange(self._n_xr)
-        self._phase = np.exp(-1j * np.pi * np.outer(parity, m) / self._n_x)
-        self._Q2 = _kernel_from_angles(*mode_angles(self._n_x, self._n_y, half=True))
+        self._Q2 = lattice_laplacian_symbol(*mode_phases(self._n_x, self._n_y, half=True))
         self._setup_coefficients()
         self._step = 0
         self._cache_step = -1
@@ -235,13 +240,13 @@ class LatticeEngine:
 
     # --- Fourier transforms over the site grid (phase e^{-i q.r0} of the staggered rows) ---
     def _forward(self, w: np.ndarray) -> np.ndarray:
-        """Real fields ``(..., n_y, n_x)`` -> modes ``(..., n_y, n_x//2+1)``,
-        ``w_q = sum_i exp(-i q . (r_i^0 - r_0^0)) w_i``."""
-        return np.fft.fft(np.fft.rfft(w, axis=-1) * self._phase, axis=-2)
+        """Real fields ``(..., n_y, n_x)`` -> modes ``(..., n_y, n_x//2+1)``:
+        ``w_q = sum_i exp(-i q . (r_i^0 - r_0^0)) w_i`` (:func:`openactive.crystal.lattice_fft`)."""
+        return lattice_fft(w, self._n_x, self._n_y, half=True)
 
     def _inverse(self, W: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`_forward` (real output, ``(..., n_y, n_x)``)."""
-        return np.fft.irfft(np.fft.ifft(W, axis=-2) * np.conj(self._phase), n=self._n_x, axis=-1)
+        return lattice_ifft(W, self._n_x, self._n_y, half=True)
 
     def _noise_fields(self, count: int) -> np.ndarray:
         """``count`` independent unit white-noise fields per component, in Fourier space:
@@ -321,9 +326,21 @@ class LatticeEngine:
         """N = n_x n_y."""
         return self._n_x * self._n_y
 
+    @classmethod
+    def from_scene(cls, scene: Scene) -> LatticeEngine:
+        """The engine of a ``lattice`` scene (the engine contract); a = 1."""
+        return cls(n_x=scene.n_x, n_y=scene.n_y, noise=scene.noise, sigma=scene.sigma,
+                   f=scene.force_prefactor * scene.f, tau=scene.tau, k=scene.k,
+                   zeta=scene.zeta, gamma=scene.gamma, T1=scene.T1, T2=scene.T2, dt=scene.dt,
+                   seed=scene.seed)
+
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` intervals of ``dt``, each by the exact update (so the realisation
+        does not depend on how the steps are grouped into calls)."""
+        self.step(steps)
+
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` intervals of ``dt``, each by the exact update (so the realisation does
-        not depend on how the steps are grouped into calls)."""
+        """Advance ``n`` intervals of ``dt`` (the same as :meth:`run`)."""
         n = _check_int("n", n, 0)
         c = self._coef
         for _ in range(n):
@@ -355,10 +372,8 @@ class LatticeEngine:
 
     def spectrum(self) -> np.ndarray:
         """The stationary ``<|u_q|^2>/N`` this engine samples, on its mode grid
-        ``(n_y, n_x//2+1)`` (index [n, m] of :func:`~openactive.theory.lattice_wavevectors`
+        ``(n_y, n_x//2+1)`` (index [n, m] of :func:`~openactive.crystal.lattice_wavevectors`
         with ``half=True``); from :func:`~openactive.theory.lattice_spectrum`."""
-        from openactive.theory.lattice import lattice_wavevectors
-
         q = lattice_wavevectors(self._n_x, self._n_y, self._a, half=True)
         return lattice_spectrum(q, self._a, self._noise, **self._p)
 
@@ -371,10 +386,58 @@ class LatticeEngine:
             sort_keys=True,
         )  # fmt: skip
 
-    def get_state(self) -> dict[str, np.ndarray]:
+    def state(self) -> Frame:
+        """The current :class:`~openactive.Frame`: positions r_i^0 + u_i [length]."""
+        return Frame(positions=self.positions(), angles=None, vertices=None, box=self._box,
+                     time=self.time, step_count=self._step)
+
+    def set_state(self, *, positions: np.ndarray | None = None,
+                  angles: np.ndarray | None = None,
+                  vertices: np.ndarray | None = None) -> None:
+        """Set the site positions [length] (u_i = positions - r_i^0); sites have no angles or
+        vertices."""
+        if angles is not None or vertices is not None:
+            raise SimulationError("model 'lattice' has neither angles nor vertices; set "
+                                  "positions")
+        if positions is None:
+            return
+        n = self.n_particles
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.shape != (n, 2) or not np.all(np.isfinite(pos)):
+            raise ValueError(f"positions must be a finite ({n}, 2) array, got shape {pos.shape}")
+        u = (pos - self._r0).T.reshape(2, self._n_y, self._n_x)
+        self._u = self._forward(u).astype(np.complex128)
+        self._cache_step = -1
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": k lap u_i, "active": lambda_i}`` per site [energy/length]. The
+        active force is the OU noise (stress or force); white (fdt) noise has no
+        instantaneous value and is a SimulationError."""
+        field = self._inverse(-self._p["k"] * self._Q2 * self._u)
+        out = {"interaction": np.ascontiguousarray(field.reshape(2, -1).T)}
+        if self._noise == "fdt":
+            raise SimulationError("the fdt lattice is driven by white noise, which has no "
+                                  "instantaneous force; use noise = 'stress' or 'force'")
+        zeta_eff = self._p["zeta"] + self._p["gamma"] * self._Q2
+        active = self._inverse(zeta_eff * self._y)
+        out["active"] = np.ascontiguousarray(active.reshape(2, -1).T)
+        return out
+
+    def energy(self) -> float:
+        """Harmonic energy U = (k/2) sum over bonds |u_j - u_i|^2 = -(1/2) sum_i u_i . F_i
+        [energy]."""
+        field = self._inverse(-self._p["k"] * self._Q2 * self._u).reshape(2, -1).T
+        return float(-0.5 * np.sum(self.displacements() * field))
+
+    def check(self) -> None:
+        """Raise SimulationError if a mode amplitude is not finite."""
+        if not np.all(np.isfinite(self._u)):
+            raise SimulationError(f"step {self._step}: a lattice mode is not finite")
+
+    def checkpoint(self) -> dict[str, np.ndarray]:
         """Exact state: mode amplitudes ``u_q``, OU noise modes ``y_q`` (empty for fdt), the
         PCG64 state as a 0-d JSON string array, ``time``, ``step`` and the parameters (JSON).
-        :meth:`set_state` of it continues bit-identically."""
+        :meth:`restore` of it continues bit-identically."""
         return {
             "u_q": self._u.copy(),
             "y_q": self._y.copy(),
@@ -384,25 +447,27 @@ class LatticeEngine:
             "params": np.array(self._params_json()),
         }
 
-    def set_state(self, state: dict[str, np.ndarray]) -> None:
-        """Restore a :meth:`get_state` dict from an engine built with the same parameters
-        (the seed may differ: the generator state is restored). Raises ValueError on a
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Restore a :meth:`checkpoint` dict from an engine built with the same parameters
+        (the seed may differ: the generator state is restored). Raises SimulationError on a
         missing key, a shape mismatch or different parameters."""
         missing = [key for key in _STATE_KEYS if key not in state]
         if missing:
-            raise ValueError(f"state is missing {missing}; expected keys {_STATE_KEYS}")
+            raise SimulationError(f"the checkpoint is not of a lattice run: it lacks "
+                                  f"{missing}; expected keys {_STATE_KEYS}")
         mine = json.loads(self._params_json())
         theirs = json.loads(str(np.asarray(state["params"])))
         mine.pop("seed")
         theirs.pop("seed", None)
         if mine != theirs:
             diff = {k: (theirs.get(k), mine.get(k)) for k in mine if theirs.get(k) != mine[k]}
-            raise ValueError(f"state was written with other parameters (state, engine): {diff}")
+            raise SimulationError(f"the checkpoint was written with other parameters "
+                                  f"(checkpoint, engine): {diff}")
         u = np.asarray(state["u_q"])
         y = np.asarray(state["y_q"])
         if u.shape != self._u.shape or y.shape != self._y.shape:
-            raise ValueError(
-                f"state arrays have shapes u_q {u.shape}, y_q {y.shape}; "
+            raise SimulationError(
+                f"checkpoint arrays have shapes u_q {u.shape}, y_q {y.shape}; "
                 f"this engine needs {self._u.shape}, {self._y.shape}"
             )
         self._u = u.astype(np.complex128, copy=True)
@@ -411,7 +476,7 @@ class LatticeEngine:
         self._step = int(np.asarray(state["step"]))
         self._cache_step = -1
 
-    def conventions(self) -> dict:
+    def metadata(self) -> dict:
         """The conventions of this run, for the metadata (plain JSON-able dict)."""
         return {
             "model": "lattice",

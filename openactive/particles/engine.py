@@ -17,6 +17,7 @@ import openmm
 import scipy.optimize
 
 from openactive.errors import SimulationError
+from openactive.frame import Frame
 from openactive.particles import forces
 from openactive.particles.initial import (
     lattice_spacing,
@@ -52,6 +53,11 @@ class ParticleEngine:
 
     _owner: ClassVar[weakref.ref | None] = None
 
+    @classmethod
+    def from_scene(cls, scene: Scene) -> ParticleEngine:
+        """The engine of an ``abp`` / ``pabp`` scene (the engine contract)."""
+        return cls(scene)
+
     def __init__(self, scene: Scene) -> None:
         self._stash: bytes | None = None
         self.scene = scene
@@ -62,7 +68,7 @@ class ParticleEngine:
         self.n_x, self.n_y = scene.n_x, scene.n_y
         self.n = lattice.shape[0]
         self.model = DiskModel(
-            model=scene.model, n=self.n, box=box, D=scene.D, Dp=scene.dprime_ratio * scene.D,
+            model=scene.model, n=self.n, box=box, D=scene.D, Dp=_pair_range(scene),
             k=scene.k, pair_energy=scene.pair_energy, f=scene.force_prefactor * scene.f,
             zeta=scene.zeta, D_r=scene.D_r_value, dt=scene.dt, scheme=scene.integrator,
             route=self.route,
@@ -135,13 +141,42 @@ class ParticleEngine:
     def platform_name(self) -> str:
         return self.context.getPlatform().getName()
 
-    def step(self, n: int) -> None:
-        """Advance ``n`` steps; OpenMM's own NaN checks become SimulationErrors."""
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` steps; OpenMM's own NaN checks become SimulationErrors."""
         self._claim()
         try:
-            self.integrator.step(n)
+            self.integrator.step(steps)
         except openmm.OpenMMException as exc:
             raise SimulationError(f"OpenMM stopped the run: {exc}") from exc
+
+    step = run  # the name benchmarks and older scripts use
+
+    def state(self) -> Frame:
+        """The current :class:`~openactive.Frame`: unwrapped positions and angles."""
+        xyz = self._xyz()
+        angles = xyz[:, 2].copy() if self.route == "fused" else self.angles()
+        return Frame(positions=xyz[:, :2].copy(), angles=angles, vertices=None,
+                     box=(float(self.box[0]), float(self.box[1])), time=self.time,
+                     step_count=self.step_count)
+
+    def set_state(self, *, positions: np.ndarray | None = None,
+                  angles: np.ndarray | None = None,
+                  vertices: np.ndarray | None = None) -> None:
+        """Set positions [length] and/or angles [rad]; disks have no vertices."""
+        if vertices is not None:
+            raise SimulationError(f"model {self.scene.model!r} has no vertices; set positions "
+                                  "or angles")
+        if positions is not None:
+            self.set_positions(positions)
+        if angles is not None:
+            self.set_angles(angles)
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": (N, 2) -dU/dr, "active": (N, 2) lambda}`` [energy/length]."""
+        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
+
+    def check(self) -> None:
+        """Disks have no state beyond positions, which ``Simulation`` checks."""
 
     @property
     def step_count(self) -> int:
@@ -164,9 +199,6 @@ class ParticleEngine:
             return self._xyz()[:, 2].copy()
         return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
 
-    def vertices(self) -> None:
-        return None
-
     def reference(self) -> np.ndarray:
         """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed disordered
         start)."""
@@ -174,10 +206,7 @@ class ParticleEngine:
 
     def set_positions(self, positions: np.ndarray) -> None:
         """Set ``(N, 2)`` positions [length] (z = 0)."""
-        positions = np.asarray(positions, dtype=np.float64)
-        if positions.shape != (self.n, 2) or not np.all(np.isfinite(positions)):
-            raise ValueError(f"positions must be a finite ({self.n}, 2) array, got shape "
-                             f"{positions.shape}")
+        positions = _finite_array("positions", positions, (self.n, 2))
         xyz = np.zeros((self.n, 3))
         xyz[:, :2] = positions
         if self.route == "fused":
@@ -187,10 +216,7 @@ class ParticleEngine:
 
     def set_angles(self, angles: np.ndarray) -> None:
         """Set ``(N,)`` orientations [rad]."""
-        angles = np.asarray(angles, dtype=np.float64)
-        if angles.shape != (self.n,) or not np.all(np.isfinite(angles)):
-            raise ValueError(f"angles must be a finite ({self.n},) array, got shape "
-                             f"{angles.shape}")
+        angles = _finite_array("angles", angles, (self.n,))
         self._claim()
         if self.route == "fused":
             xyz = self._xyz()
@@ -242,7 +268,7 @@ class ParticleEngine:
                 self.set_positions(xy)
 
     # ---------------------------------------------------------------------------- state
-    def get_state(self) -> dict[str, np.ndarray]:
+    def checkpoint(self) -> dict[str, np.ndarray]:
         """Exact state: OpenMM's checkpoint (positions, theta, RNG state, step, time)."""
         self._claim()
         blob = self.context.createCheckpoint()
@@ -250,8 +276,15 @@ class ParticleEngine:
                 "reference": self._reference.copy(),
                 "platform": np.array(self.platform_name)}
 
-    def set_state(self, state: dict[str, np.ndarray]) -> None:
-        """Restore :meth:`get_state` (same platform; OpenMM checkpoints are platform-specific)."""
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`checkpoint` (same platform; OpenMM checkpoints are platform-specific)."""
+        if "openmm_checkpoint" not in state:
+            raise SimulationError(f"the checkpoint is not of a disk model (it holds "
+                                  f"{', '.join(sorted(state))}); this run is {self.scene.model}")
+        reference = np.asarray(state["reference"])
+        if reference.shape != (self.n, 2):
+            raise SimulationError(f"the checkpoint holds N = {reference.shape[0]} particles; "
+                                  f"this scene has N = {self.n}")
         saved = str(state["platform"])
         if saved != self.platform_name:
             raise SimulationError(f"the checkpoint was written on the {saved} platform and cannot "
@@ -264,7 +297,7 @@ class ParticleEngine:
                                   f"scene: {exc}") from exc
         self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
 
-    def conventions(self) -> dict:
+    def metadata(self) -> dict:
         return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dp,
                 "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
                 "openmm_version": openmm.__version__, "platform": self.platform_name,
@@ -278,3 +311,22 @@ class ParticleEngine:
             return "double"
         return "mixed (float32 nonbonded, float64 integration)" if self.route == "kernel" \
             else "double (fused float64 force kernel)"
+
+
+def _pair_range(scene: Scene) -> float:
+    """D' [length], the range of pABP's pair weight beta; ABP has no pair activity, so its
+    force pass only needs the repulsion range D."""
+    return scene.dprime_ratio * scene.D if "dprime_ratio" in scene.keys() else scene.D
+
+
+def _finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float64 array of ``shape`` with finite entries (else a ValueError that
+    says which: the shape, or the first non-finite entry)."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must be a {shape} array, got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr.reshape(shape[0], -1)).all(axis=1))
+    if bad.size:
+        raise ValueError(f"{name} of particle {int(bad[0])} is not finite "
+                         f"({arr[bad[0]]}); {bad.size} particle(s) affected")
+    return arr

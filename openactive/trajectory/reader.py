@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from openactive.errors import SimulationError
+from openactive.run_directory import FRAMES, RunDirectory
 
 try:  # Python >= 3.11
     import tomllib
@@ -43,6 +44,8 @@ class Trajectory:
             vertex models) [length].
         angles: ``(T, N) numpy.ndarray`` or None: particle orientations [rad].
         vertices: ``(T, V, 2) numpy.ndarray`` or None: vertex positions (vertex models).
+        cells: ``(T, N, MAX_SIDES) numpy.ndarray`` of int or None: each cell's anticlockwise
+            vertices, -1 padded (vertex models; the topology changes with T1s).
         reference: ``(N, 2) numpy.ndarray`` reference sites r_i^0 (the initial lattice).
         box: ``(Lx, Ly)`` [length].
         n_x, n_y: lattice shape of the reference sites (site i = row * n_x + col).
@@ -59,6 +62,7 @@ class Trajectory:
     n_y: int
     angles: np.ndarray | None = None
     vertices: np.ndarray | None = None
+    cells: np.ndarray | None = None
     scene: dict = field(default_factory=dict)
     metadata: dict = field(default_factory=dict)
 
@@ -93,10 +97,18 @@ class Trajectory:
             except json.JSONDecodeError as exc:
                 raise SimulationError(f"{str(d / 'metadata.json')!r} is corrupt: {exc}") from exc
         ref = _load_npz(d / "reference.npz")
-        segments = sorted((d / "frames").glob("*.npz")) if (d / "frames").is_dir() else []
-        if not segments:
+        segments = RunDirectory(d).segments(FRAMES)
+        if segments:
+            parts = [_load_npz(p) for p in segments]
+        elif (d / "trajectory.gsd").is_file():  # a run that kept only its GSD trajectory
+            from openactive.trajectory.gsdfile import read_gsd
+
+            parts = [read_gsd(d / "trajectory.gsd")]
+        else:
             raise SimulationError(f"{str(d / 'frames')!r} holds no frames: the run wrote nothing")
-        parts = [_load_npz(p) for p in segments]
+
+        _check_segments(segments or [d / "trajectory.gsd"], parts, ref["r0"].shape[0],
+                        int(scene.get("output_every", 0)))
 
         def cat(key: str) -> np.ndarray | None:
             if key not in parts[0]:
@@ -110,6 +122,7 @@ class Trajectory:
             positions=cat("positions"),
             angles=cat("angles"),
             vertices=cat("vertices"),
+            cells=cat("cells"),
             reference=ref["r0"],
             box=(box[0], box[1]),
             n_x=int(ref["n_x"]),
@@ -117,6 +130,26 @@ class Trajectory:
             scene=scene,
             metadata=metadata,
         )
+
+
+def _check_segments(paths: list[Path], parts: list[dict], n: int, output_every: int) -> None:
+    """Every segment holds N = ``n`` positions and the steps continue from one segment to the
+    next (no segment missing, none out of order); a bad one is named."""
+    expected = 0
+    for path, part in zip(paths, parts, strict=True):
+        pos, steps = part.get("positions"), part.get("step")
+        if pos is None or steps is None:
+            raise SimulationError(f"segment {str(path)!r} lacks 'positions' or 'step'")
+        if pos.ndim != 3 or pos.shape[1:] != (n, 2) or len(steps) != pos.shape[0]:
+            raise SimulationError(f"segment {str(path)!r} holds positions of shape {pos.shape}"
+                                  f" and {len(steps)} steps; this run has N = {n}")
+        if output_every > 0 and len(steps):
+            want = expected + output_every * np.arange(len(steps))
+            if not np.array_equal(steps, want):
+                raise SimulationError(
+                    f"segment {str(path)!r} starts at step {int(steps[0])} (expected "
+                    f"{expected}) or skips steps: a segment is missing or out of order")
+            expected = int(steps[-1]) + output_every
 
 
 def _load_npz(path: Path) -> dict[str, np.ndarray]:

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
+from openactive.atomic import atomic_save_npz
 from openactive.errors import SimulationError
-from openactive.writers._atomic import atomic_save_npz
 
 FORMAT_VERSION = 1
 ENGINE_PREFIX = "engine__"

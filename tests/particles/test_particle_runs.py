@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import glob
 import json
+import os
+import signal
 
 import mdtraj
 import numpy as np
@@ -85,14 +87,15 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch):
     whole = openactive.Simulation(small(), output=tmp_path / "a")
     whole.run()
     sim = openactive.Simulation(small(), output=tmp_path / "b")
-    real_step = sim.engine.step
+    real_run = sim.engine.run
 
-    def interrupted(n):
-        real_step(n)
-        if sim.engine.step_count == 250:
-            raise KeyboardInterrupt
+    def interrupted(n):  # a real SIGINT in the middle of a chunk: deferred to its end
+        real_run(n // 2)
+        if sim.engine.step_count == 225:
+            os.kill(os.getpid(), signal.SIGINT)
+        real_run(n - n // 2)
 
-    monkeypatch.setattr(sim.engine, "step", interrupted)
+    monkeypatch.setattr(sim.engine, "run", interrupted)
     with pytest.raises(KeyboardInterrupt):
         sim.run()
     meta = json.loads((tmp_path / "b" / "metadata.json").read_text())
@@ -154,7 +157,7 @@ def test_scene_files_round_trip_and_reject_bad_input(tmp_path):
     scene.save(tmp_path / "s.toml")
     assert openactive.Scene.load(tmp_path / "s.toml") == scene
     (tmp_path / "bad.toml").write_text("model = 'pabp'\nspeed = 3\n")
-    with pytest.raises(SceneError, match=r"unknown scene key\(s\) \['speed'\]"):
+    with pytest.raises(SceneError, match=r"unknown scene key 'speed'; did you mean 'seed'"):
         openactive.Scene.load(tmp_path / "bad.toml")
     (tmp_path / "corrupt.toml").write_text("model = \n")
     with pytest.raises(SceneError, match="not valid TOML"):

@@ -15,6 +15,7 @@ from scipy.linalg import expm
 
 from openactive import crystal, theory
 from openactive.crystal import triangular_lattice
+from openactive.errors import SimulationError
 from openactive.lattice import LatticeEngine
 from openactive.lattice.engine import ou_driven_update, white_update
 
@@ -132,13 +133,13 @@ def test_checkpoint_resume_is_bit_identical(tmp_path):
     kw = {"n_x": 8, "n_y": 6, "noise": "force", "f": 0.3, "tau": 2.0, "dt": 0.05}
     a = LatticeEngine(seed=7, **kw)
     a.step(5)
-    state = a.get_state()
+    state = a.checkpoint()
     np.savez(tmp_path / "ck.npz", **state)
     a.step(5)
     ref = a.positions()
     b = LatticeEngine(seed=999, **kw)
     with np.load(tmp_path / "ck.npz") as data:
-        b.set_state({key: data[key] for key in data.files})
+        b.restore({key: data[key] for key in data.files})
     assert b.step_count == 5 and b.time == pytest.approx(0.25)
     b.step(5)
     assert np.array_equal(b.positions(), ref)
@@ -147,10 +148,10 @@ def test_checkpoint_resume_is_bit_identical(tmp_path):
     for _ in range(10):
         c.step(1)
     assert np.array_equal(c.positions(), ref)
-    with pytest.raises(ValueError, match="parameters"):
-        LatticeEngine(seed=7, **{**kw, "f": 0.4}).set_state(state)
-    with pytest.raises(ValueError, match="missing"):
-        b.set_state({"u_q": state["u_q"]})
+    with pytest.raises(SimulationError, match="parameters"):
+        LatticeEngine(seed=7, **{**kw, "f": 0.4}).restore(state)
+    with pytest.raises(SimulationError, match="lacks"):
+        b.restore({"u_q": state["u_q"]})
 
 
 def test_surface_and_centre_of_mass():
@@ -168,7 +169,7 @@ def test_surface_and_centre_of_mass():
     force = LatticeEngine(n_x=8, n_y=4, noise="force", f=1.0, tau=1.0, dt=0.5, seed=1)
     force.step(4)
     assert np.abs(force.displacements().mean(0)).max() > 1e-3
-    json.dumps(eng.conventions())
+    json.dumps(eng.metadata())
     assert "LatticeEngine(n_x=8" in repr(eng)
     assert np.allclose(
         eng.spectrum(),
@@ -209,8 +210,8 @@ def test_parameters_of_other_noises_are_ignored():
     a.step(3)
     b.step(3)
     assert np.array_equal(a.positions(), b.positions())
-    assert "f" not in b.conventions()["parameters_in_use"]
-    assert "tau" not in LatticeEngine(noise="fdt", T1=1.0, **kw).conventions()["parameters_in_use"]
+    assert "f" not in b.metadata()["parameters_in_use"]
+    assert "tau" not in LatticeEngine(noise="fdt", T1=1.0, **kw).metadata()["parameters_in_use"]
 
 
 def test_analysis_layer_reproduces_the_lattice_spectrum():

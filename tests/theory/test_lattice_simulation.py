@@ -39,5 +39,5 @@ def test_lattice_noise_kinds_run(noise):
     sim = openactive.Simulation(scene(noise=noise, f=0.5, T1=0.1, T2=0.1, gamma=1.0))
     sim.run(20)
     assert np.all(np.isfinite(sim.state().positions))
-    meta = sim.engine.conventions()
+    meta = sim.engine.metadata()
     assert meta["noise"] == noise

@@ -1,0 +1,247 @@
+"""RunDirectory: the one owner of a run directory's layout, ownership, lock and segments.
+
+Layout of ``DIR`` (every file written atomically, see :mod:`openactive.atomic`)::
+
+    DIR/.openactive-run       marker: this directory holds an openactive run (JSON: created,
+                              version); written first, so a directory is ours or not
+    DIR/.openactive.lock      advisory lock held by the process writing the run (flock)
+    DIR/scene.toml            the fully resolved scene
+    DIR/metadata.json         versions, platform, conventions, status, timing (updated at
+                              every checkpoint)
+    DIR/reference.npz         r0 (N, 2) reference sites, box (2,), n_x, n_y
+    DIR/checkpoint.npz        the last good checkpoint (scene, exact engine state, segments)
+    DIR/frames/NNNNNN.npz     float64 frames, one segment per checkpoint interval
+    DIR/trajectory/NNNNNN.dcd the same positions for mdtraj / VMD, with DIR/topology.pdb
+    DIR/trajectory.gsd        HOOMD GSD trajectory (OVITO, freud)
+    DIR/snapshot.png, DIR/analysis/   figures and measurements made after the run
+
+Segments are numbered from 0; the checkpoint records how many are committed, and resuming
+deletes (only) the segment files numbered at or above that count. Nothing else in the
+directory is ever deleted or overwritten unless this package wrote it.
+"""
+
+from __future__ import annotations
+
+import datetime
+import errno
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from openactive._version import __version__
+from openactive.atomic import atomic_write_json, remove_stale_temporaries
+from openactive.errors import SimulationError
+
+MARKER = ".openactive-run"
+LOCK = ".openactive.lock"
+SCENE = "scene.toml"
+METADATA = "metadata.json"
+REFERENCE = "reference.npz"
+CHECKPOINT = "checkpoint.npz"
+FRAMES = "frames"
+TRAJECTORY = "trajectory"
+TOPOLOGY = "topology.pdb"
+GSD = "trajectory.gsd"
+SNAPSHOT = "snapshot.png"
+ANALYSIS = "analysis"
+
+#: The files a run writes at its top level (a fresh run refuses to overwrite any of them
+#: when the directory is not already one of ours).
+OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, SNAPSHOT)
+#: Segment folders and the suffix of their files.
+SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
+_SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")
+
+
+class RunDirectory:
+    """A run directory on disk (layout in the module docstring).
+
+    Args:
+        path: the directory.
+    """
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self._lock_fd: int | None = None
+
+    def __repr__(self) -> str:
+        return f"RunDirectory({str(self.path)!r})"
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+    # ------------------------------------------------------------------------ paths
+    def file(self, name: str) -> Path:
+        """``DIR/name``."""
+        return self.path / name
+
+    def segment(self, kind: str, index: int) -> Path:
+        """The path of segment ``index`` of ``kind`` (``"frames"`` or ``"trajectory"``)."""
+        return self.path / kind / f"{index:06d}{SEGMENT_KINDS[kind]}"
+
+    def segments(self, kind: str = FRAMES) -> list[Path]:
+        """The segment files of ``kind`` present, in order."""
+        folder = self.path / kind
+        if not folder.is_dir():
+            return []
+        return sorted(p for p in folder.iterdir() if _SEGMENT.match(p.name)
+                      and p.suffix == SEGMENT_KINDS[kind])
+
+    @property
+    def is_run(self) -> bool:
+        """The directory holds (the start of) an openactive run."""
+        return self.file(MARKER).is_file() or self.file(CHECKPOINT).is_file()
+
+    @property
+    def has_checkpoint(self) -> bool:
+        return self.file(CHECKPOINT).is_file()
+
+    # ------------------------------------------------------------------------ life cycle
+    def create(self) -> None:
+        """Make the directory for a fresh run (and lock it).
+
+        Refuses a path that is a file, a directory that already holds a run with a checkpoint
+        (resume it instead), and a foreign directory with files of the names a run writes.
+        A run start that died before its first checkpoint (marker, no checkpoint) is cleared
+        (only the files this package writes) and started again.
+        """
+        p = self.path
+        if p.exists() and not p.is_dir():
+            raise SimulationError(f"output {str(p)!r} is a file, not a directory; choose "
+                                  "another output directory")
+        if p.is_dir():
+            if self.has_checkpoint:
+                raise SimulationError(
+                    f"{str(p)!r} already holds a run; continue it with `openactive resume "
+                    f"{p}` or choose another output directory")
+            if not self.file(MARKER).is_file():
+                clash = [n for n in (*OWN_FILES, FRAMES, TRAJECTORY, ANALYSIS)
+                         if (p / n).exists()]
+                if clash:
+                    raise SimulationError(
+                        f"{str(p)!r} already contains {', '.join(clash)}, not written by an "
+                        "openactive run; choose another output directory (nothing was "
+                        "overwritten)")
+        _os_call(p, lambda: p.mkdir(parents=True, exist_ok=True))
+        self.lock()
+        if self.file(MARKER).is_file() and not self.has_checkpoint:
+            self._clear_aborted_start()
+        atomic_write_json(self.file(MARKER), {
+            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+            "openactive_version": __version__})
+
+    def _clear_aborted_start(self) -> None:
+        for name in OWN_FILES:
+            if self.file(name).is_file():
+                self.file(name).unlink()
+        self.truncate(0)
+        remove_stale_temporaries(self.path)
+
+    def open_existing(self) -> None:
+        """Lock an existing run for resuming (a directory without a checkpoint is refused)."""
+        if not self.path.is_dir():
+            raise SimulationError(f"{str(self.path)!r} is not a directory")
+        if not self.has_checkpoint:
+            what = ("a run that stopped before its first checkpoint; start it again with "
+                    "`openactive run SCENE -o DIR`") if self.file(MARKER).is_file() \
+                else "no openactive run"
+            raise SimulationError(f"{str(self.path)!r} holds no {CHECKPOINT}: {what}")
+        self.lock()
+        remove_stale_temporaries(self.path)
+        for kind in SEGMENT_KINDS:
+            remove_stale_temporaries(self.path / kind)
+
+    def lock(self) -> None:
+        """Take the exclusive lock of the directory (another process holding it is an
+        error naming the directory)."""
+        if self._lock_fd is not None:
+            return
+        import fcntl
+
+        path = self.file(LOCK)
+        fd = _os_call(path, lambda: os.open(path, os.O_RDWR | os.O_CREAT, 0o666))
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise SimulationError(
+                    f"{str(self.path)!r} is in use by another openactive process (run, resume "
+                    "or analyze); wait for it to finish") from None
+            raise
+        self._lock_fd = fd
+
+    def unlock(self) -> None:
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)  # closing releases the flock
+            self._lock_fd = None
+
+    # ------------------------------------------------------------------------ segments
+    def truncate(self, count: int) -> list[Path]:
+        """Delete the segment files numbered ``count`` and above (only files named like
+        segments); returns them."""
+        gone = []
+        for kind in SEGMENT_KINDS:
+            for seg in self.segments(kind):
+                if int(seg.name[:6]) >= count:
+                    seg.unlink()
+                    gone.append(seg)
+        return gone
+
+    def validate_segments(self, count: int, n: int, output_every: int,
+                          first_step: int = 0) -> None:
+        """Check that frames segments 0..count-1 all exist, load, hold N = ``n`` positions
+        and continue each other step by step; a bad one is a SimulationError naming it."""
+        expected = first_step
+        for index in range(count):
+            path = self.segment(FRAMES, index)
+            if not path.is_file():
+                raise SimulationError(f"run directory {str(self.path)!r}: segment "
+                                      f"{path.name} is missing (the checkpoint expects "
+                                      f"{count} segments)")
+            steps, shape = read_segment_header(path)
+            if len(shape) != 3 or shape[1] != n or shape[2] != 2:
+                raise SimulationError(f"segment {str(path)!r} holds positions of shape "
+                                      f"{shape}; this run has N = {n}")
+            want = np.arange(expected, expected + output_every * len(steps), output_every)
+            if len(steps) == 0 or not np.array_equal(steps, want):
+                raise SimulationError(f"segment {str(path)!r} holds steps "
+                                      f"{_brief(steps)}; expected {_brief(want)} (frames "
+                                      "missing or out of order)")
+            expected = int(steps[-1]) + output_every
+
+    def write_metadata(self, meta: dict) -> None:
+        atomic_write_json(self.file(METADATA), meta)
+
+    def read_json(self, name: str) -> dict:
+        path = self.file(name)
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
+
+
+def read_segment_header(path: Path) -> tuple[np.ndarray, tuple[int, ...]]:
+    """``(steps, positions.shape)`` of a frames segment; an unreadable one is a
+    SimulationError naming it."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return np.asarray(data["step"]), tuple(data["positions"].shape)
+    except Exception as exc:  # noqa: BLE001 - any failure to read is corruption
+        raise SimulationError(f"segment {str(path)!r} is corrupt or unreadable "
+                              f"({type(exc).__name__}: {exc})") from None
+
+
+def _brief(steps: np.ndarray) -> str:
+    s = [int(x) for x in steps]
+    return str(s) if len(s) <= 4 else f"[{s[0]}, {s[1]}, ..., {s[-1]}] ({len(s)} frames)"
+
+
+def _os_call(path: Path, fn):  # noqa: ANN001, ANN202 - tiny wrapper
+    try:
+        return fn()
+    except OSError as exc:
+        raise SimulationError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None

@@ -1,0 +1,91 @@
+"""DCDWriter: the positions of a run as DCD segments, ``trajectory/NNNNNN.dcd``, plus
+``topology.pdb`` (float32, z = 0, for mdtraj and VMD)::
+
+    mdtraj.load(sorted(glob("DIR/trajectory/*.dcd")), top="DIR/topology.pdb")
+
+gives positions in reduced units (DCD stores Angstrom; mdtraj turns them back into nm = [length]).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mdtraj
+import numpy as np
+
+from openactive.atomic import atomic_path
+from openactive.frame import Frame
+from openactive.run_directory import TOPOLOGY, TRAJECTORY, RunDirectory
+from openactive.trigger import Trigger
+
+NM_TO_ANGSTROM = 10.0
+
+
+class DCDWriter:
+    """Buffers frames and writes them as one DCD segment on :meth:`flush`.
+
+    Args:
+        directory: the run directory.
+        trigger: when to take a frame (``Periodic(output_every)``).
+        reference: ``(N, 2)`` reference sites, for ``topology.pdb`` (written at once unless
+            it exists).
+        box: ``(Lx, Ly)`` [length].
+    """
+
+    def __init__(self, directory: RunDirectory, trigger: Trigger, reference: np.ndarray,
+                 box: tuple[float, float]) -> None:
+        self.directory = directory
+        self.trigger = trigger
+        self._frames: list[Frame] = []
+        self._next_segment = 0
+        topology = directory.file(TOPOLOGY)
+        if not topology.is_file():
+            write_topology(topology, reference, box)
+
+    def __repr__(self) -> str:
+        return f"DCDWriter({self.directory!r}, {self.trigger!r})"
+
+    def write(self, frame: Frame) -> None:
+        self._frames.append(frame)
+
+    def flush(self, segment: int) -> bool:
+        if not self._frames:
+            return False
+        frames, self._frames = self._frames, []
+        pos = np.stack([f.positions for f in frames])
+        xyz = np.zeros(pos.shape[:2] + (3,), dtype=np.float32)
+        xyz[..., :2] = pos * NM_TO_ANGSTROM
+        box = np.array(frames[0].box + (1.0,), dtype=np.float32) * NM_TO_ANGSTROM
+        with atomic_path(self.directory.segment(TRAJECTORY, segment)) as tmp, \
+                mdtraj.formats.DCDTrajectoryFile(str(tmp), "w", force_overwrite=True) as dcd:
+            dcd.write(xyz, cell_lengths=np.tile(box, (len(frames), 1)),
+                      cell_angles=np.full((len(frames), 3), 90.0, dtype=np.float32))
+        self._next_segment = segment + 1
+        return True
+
+    def truncate(self, segments: int) -> None:
+        self._frames = []
+        self._next_segment = segments
+
+    def close(self) -> None:
+        self.flush(self._next_segment)
+
+
+def write_topology(path: Path, positions: np.ndarray, box: tuple[float, float]) -> None:
+    """A PDB topology of N single-atom residues for the DCD segments (atomic)."""
+    top = mdtraj.Topology()
+    chain = top.add_chain()
+    for _ in range(positions.shape[0]):
+        residue = top.add_residue("DSK", chain)
+        top.add_atom("C", mdtraj.element.carbon, residue)
+    xyz = np.zeros((1, positions.shape[0], 3), dtype=np.float32)
+    xyz[0, :, :2] = positions
+    traj = mdtraj.Trajectory(xyz, top, unitcell_lengths=np.array([[box[0], box[1], 1.0]]),
+                             unitcell_angles=np.array([[90.0, 90.0, 90.0]]))
+    with atomic_path(path) as tmp:
+        pdb = tmp.with_suffix(".pdb")  # mdtraj picks the format from the suffix
+        try:
+            traj.save_pdb(str(pdb))
+            pdb.replace(tmp)
+        finally:
+            pdb.unlink(missing_ok=True)
