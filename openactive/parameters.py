@@ -94,9 +94,12 @@ class Parameter:
             return "true \\| false"
         if self.kind == "formats":
             return "subset of " + ", ".join(f"`{f}`" for f in FORMATS)
-        lo = "" if self.low is None else f"{self.low:g} {'<' if self.low_open else '<='} "
-        hi = "" if self.high is None else f" <= {self.high:g}"
-        return f"{lo}x{hi}" if (lo or hi) else "any"
+        def num(v: float) -> str:
+            return f"{int(v)}" if self.kind == "int" and abs(v) < 1e10 else f"{v:g}"
+
+        lo = "" if self.low is None else f"{num(self.low)} {'<' if self.low_open else '<='} "
+        hi = "" if self.high is None else f" <= {num(self.high)}"
+        return f"{lo}{self.name}{hi}" if (lo or hi) else "any"
 
 
 def _p(name: str, kind: str, default: Any, doc: str, **kw: Any) -> Parameter:
@@ -223,7 +226,8 @@ def all_keys() -> set[str]:
 
 
 def key_table() -> str:
-    """The README's key table (markdown), generated from the declarations."""
+    """The README's key table (markdown), generated from the declarations. Where models
+    declare a key differently (a default or a range), each variant is listed with its models."""
     rows = ["| key | models | default | allowed | meaning |", "|---|---|---|---|---|"]
     seen: set[str] = set()
     for model in MODELS:
@@ -233,7 +237,16 @@ def key_table() -> str:
             seen.add(p.name)
             users = models_using(p.name)
             who = "all" if len(users) == len(MODELS) else ", ".join(users)
-            defaults = sorted({repr(keys_of(m)[p.name].default) for m in users})
-            default = " / ".join(d.replace("'", '"') for d in defaults)
-            rows.append(f"| `{p.name}` | {who} | {default} | {p.allowed} | {p.doc} |")
+            defaults: dict[str, list[str]] = {}
+            ranges: dict[str, list[str]] = {}
+            for m in users:
+                q = keys_of(m)[p.name]
+                d = "unset" if q.default is None else "`" + repr(q.default).replace("'", '"') + "`"
+                defaults.setdefault(d, []).append(m)
+                ranges.setdefault(q.allowed, []).append(m)
+            default, allowed = (
+                next(iter(v)) if len(v) == 1
+                else "; ".join(f"{x} ({', '.join(ms)})" for x, ms in v.items())
+                for v in (defaults, ranges))
+            rows.append(f"| `{p.name}` | {who} | {default} | {allowed} | {p.doc} |")
     return "\n".join(rows)
