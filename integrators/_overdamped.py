@@ -31,7 +31,7 @@ import math
 
 import openmm
 
-from openactive.particles.forces import INTERACTION_GROUP
+from integrators.force_groups import INTERACTION_GROUP
 
 SCHEMES = ("euler", "heun")
 #: ``"fused"``: one float64 Numba pass behind a ``PythonForce`` (exact; CPU and Reference).

@@ -9,7 +9,7 @@ Eur. Phys. J. Spec. Top. 202, 1 (2012); the 2024 pair-wise study that SPEC.md re
 from __future__ import annotations
 
 from integrators._overdamped import OverdampedActiveIntegrator
-from openactive.particles.forces import INTERACTION_GROUP
+from integrators.force_groups import INTERACTION_GROUP
 
 
 class ActiveBrownianIntegrator(OverdampedActiveIntegrator):

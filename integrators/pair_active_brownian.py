@@ -18,7 +18,7 @@ Two force routes (``route``):
 from __future__ import annotations
 
 from integrators._overdamped import OverdampedActiveIntegrator
-from openactive.particles.forces import ACTIVE_GROUP, INTERACTION_GROUP
+from integrators.force_groups import ACTIVE_GROUP, INTERACTION_GROUP
 
 
 class PairActiveBrownianIntegrator(OverdampedActiveIntegrator):
