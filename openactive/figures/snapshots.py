@@ -1,11 +1,14 @@
-"""Snapshots of one frame: disks coloured by arg psi_6, arg psi_q0 (cyclic colour map) or by the
-coordination z_i (SPEC §4). Figures take arrays and never compute physics."""
+"""Snapshots of one frame coloured by arg psi_6, arg psi_q0 (cyclic colour map) or by the
+coordination z_i (SPEC §4): disks for particle models, each cell's polygon for tissues (give
+``tissue=(vertices, cells)``, and T1 sites as ``t1_edges``). Figures take arrays and never
+compute physics."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from openactive.figures._common import axes_or_new, disk_diameter, new_figure, save
+from openactive.figures.tissue import draw_cells
 
 PHASE_CMAP = "twilight"  # perceptually uniform and cyclic: arg = -pi and +pi look the same
 
@@ -35,7 +38,16 @@ def _disks(ax, positions, box, colours, D, **kw):
     return coll
 
 
-def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP):
+def _draw(ax, positions, box, colours, D, tissue=None, t1_edges=None, **kw):
+    """Disks at ``positions``, or the cells of ``tissue = (vertices, cells)``."""
+    if tissue is None:
+        return _disks(ax, positions, box, colours, D, **kw)
+    vertices, cells = tissue
+    return draw_cells(ax, vertices, cells, box, colours, t1_edges=t1_edges, **kw)
+
+
+def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP,
+               tissue=None, t1_edges=None):
     """Disks coloured by ``arg psi`` in [-pi, pi] on a cyclic colour map.
 
     Args:
@@ -46,12 +58,15 @@ def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP
         title: Axes title.
         D: disk diameter [length] (default: the mean spacing).
         cmap: a cyclic colour map, default ``"twilight"`` (``"hsv"`` is the other common one).
+        tissue: ``(vertices (V, 2), cells (N, MAX_SIDES))`` to draw each cell as its polygon
+            (vertex models) instead of disks at ``positions``.
+        t1_edges: ``(E, 2)`` vertex pairs to highlight (T1 sites), with ``tissue``.
 
     Returns:
         The Axes.
     """
     fig, ax = axes_or_new(ax)
-    coll = _disks(ax, positions, box, np.angle(np.asarray(psi)), D, cmap=cmap)
+    coll = _draw(ax, positions, box, np.angle(np.asarray(psi)), D, tissue, t1_edges, cmap=cmap)
     coll.set_clim(-np.pi, np.pi)
     bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=[-np.pi, 0, np.pi])
     bar.ax.set_yticklabels([r"$-\pi$", "0", r"$\pi$"])
@@ -60,8 +75,10 @@ def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP
     return ax
 
 
-def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D=None):
-    """Disks coloured by the coordination number z_i (<= 4, 5, 6, 7, >= 8).
+def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D=None,
+                      tissue=None, t1_edges=None):
+    """Disks (or cells, see :func:`plot_phase`) coloured by the coordination number z_i
+    (<= 4, 5, 6, 7, >= 8; for a cell, its number of neighbours).
 
     Returns:
         The Axes.
@@ -71,7 +88,7 @@ def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D
     fig, ax = axes_or_new(ax)
     cmap = ListedColormap(["#4b0082", "#d62728", "#e8e8e8", "#1f77b4", "#2ca02c"])
     norm = BoundaryNorm([-0.5, 4.5, 5.5, 6.5, 7.5, 100.5], cmap.N)
-    coll = _disks(ax, positions, box, np.asarray(z), D, cmap=cmap, norm=norm)
+    coll = _draw(ax, positions, box, np.asarray(z), D, tissue, t1_edges, cmap=cmap, norm=norm)
     bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=[2.0, 5.0, 6.0, 7.0, 54.0])
     bar.ax.set_yticklabels([r"$\leq 4$", "5", "6", "7", r"$\geq 8$"])
     if title:
@@ -79,17 +96,27 @@ def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D
     return ax
 
 
-def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None):
+def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None, tissue=None,
+                   t1_edges=None):
     """Three panels: arg psi_6, arg psi_q0 and z_i of one frame; saved to ``path`` if given.
+
+    Args:
+        positions: ``(N, 2)`` [length]; box: ``(Lx, Ly)`` [length].
+        psi6, psi_q0: ``(N,)`` complex local order; z: ``(N,)`` coordination numbers.
+        path: PNG to write (atomically), default none.
+        D: disk diameter [length] (default: the mean spacing).
+        tissue: ``(vertices, cells)`` to draw the cells as polygons (vertex models).
+        t1_edges: ``(E, 2)`` vertex pairs to highlight as T1 sites (with ``tissue``).
 
     Returns:
         The Figure.
     """
     width = 4.6 * box[0] / box[1] + 1.0
     fig, axes = new_figure(3, figsize=(3 * width, 4.4))
-    plot_phase(positions, box, psi6, ax=axes[0], title=r"arg $\psi_{6,i}$", D=D)
-    plot_phase(positions, box, psi_q0, ax=axes[1], title=r"arg $\psi_{q_0,i}$", D=D)
-    plot_coordination(positions, box, z, ax=axes[2], D=D)
+    extra = {"tissue": tissue, "t1_edges": t1_edges}
+    plot_phase(positions, box, psi6, ax=axes[0], title=r"arg $\psi_{6,i}$", D=D, **extra)
+    plot_phase(positions, box, psi_q0, ax=axes[1], title=r"arg $\psi_{q_0,i}$", D=D, **extra)
+    plot_coordination(positions, box, z, ax=axes[2], D=D, **extra)
     if path is not None:
         save(fig, path)
     return fig

@@ -1,6 +1,7 @@
 """Figures draw from arrays (no physics) and write PNGs; analysis never imports OpenMM."""
 
 import ast
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -63,3 +64,111 @@ def test_every_figure_writes_a_png(tmp_path):
         data = (tmp_path / f"{name}.png").read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000
     assert not list(tmp_path.glob(".*"))
+
+
+# ----------------------------------------------------------------------------- tissues
+@functools.cache
+def _tissue():
+    """A jtVM tiling after T1s: vertices, cells, box, and the mesh's own cell areas."""
+    import openactive
+
+    sim = openactive.Simulation(openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, seed=2))
+    sim.run(500)
+    mesh = sim.engine.mesh
+    assert sim.engine.t1_count > 0
+    return mesh.positions.copy(), mesh.cell_vertices.copy(), tuple(mesh.box), mesh.areas()
+
+
+def _shoelace(p):
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _clip_to_box(poly, box):
+    """Sutherland-Hodgman clip of a convex-or-not simple polygon to [0, Lx] x [0, Ly]."""
+    out = [tuple(p) for p in poly]
+    for axis, bound, keep_below in ((0, 0.0, False), (0, box[0], True), (1, 0.0, False),
+                                    (1, box[1], True)):
+        def inside(p, axis=axis, bound=bound, keep_below=keep_below):
+            return p[axis] <= bound if keep_below else p[axis] >= bound
+
+        src, out = out, []
+        for k, cur in enumerate(src):
+            prev = src[k - 1]
+            if inside(cur) != inside(prev):
+                t = (bound - prev[axis]) / (cur[axis] - prev[axis])
+                out.append(tuple(prev[d] + t * (cur[d] - prev[d]) for d in range(2)))
+            if inside(cur):
+                out.append(cur)
+        if not out:
+            return np.zeros((0, 2))
+    return np.array(out)
+
+
+def test_cell_polygons_tile_the_periodic_box():
+    from openactive.figures.tissue import cell_polygons
+
+    vertices, cells, box, areas = _tissue()
+    polygons, owner = cell_polygons(vertices, cells, box)
+    assert set(owner.tolist()) == set(range(cells.shape[0]))
+    assert len(polygons) > cells.shape[0]  # cells crossing the edges have images
+    for poly, i in zip(polygons, owner, strict=True):
+        # each polygon is cell i: its own area (anticlockwise), its vertices modulo the box
+        assert abs(_shoelace(poly) - areas[i]) < 1e-9
+        ring = cells[i][cells[i] >= 0]
+        np.testing.assert_allclose(np.mod(poly, box), np.mod(vertices[ring], box), atol=1e-9)
+    # the drawn pieces inside the box cover it exactly once: their clipped areas sum to Lx Ly
+    covered = sum(abs(_shoelace(_clip_to_box(p, box))) for p in polygons if len(p))
+    assert abs(covered - box[0] * box[1]) < 1e-8 * box[0] * box[1]
+
+
+def test_edge_segments_are_minimum_image_edges():
+    from openactive.figures.tissue import edge_segments
+
+    vertices, cells, box, _ = _tissue()
+    ring = cells[0][cells[0] >= 0]
+    edges = np.column_stack([ring, np.roll(ring, -1)])
+    segs = edge_segments(vertices, edges, box)
+    L = np.asarray(box)
+    d = vertices[edges[:, 1]] - vertices[edges[:, 0]]
+    d -= L * np.round(d / L)
+    lengths = np.hypot(d[:, 0], d[:, 1])
+    seg_len = np.hypot(*(segs[:, 1] - segs[:, 0]).T)
+    np.testing.assert_allclose(seg_len[: len(edges)], lengths, atol=1e-12)
+    assert set(np.round(seg_len, 9)) <= set(np.round(lengths, 9))
+    # every segment has an end in the box
+    ends_in = np.all((segs >= -1e-12) & (segs <= L + 1e-12), axis=2)
+    assert np.all(ends_in.any(axis=1))
+
+
+def test_tissue_snapshot_and_movie_draw_polygons(tmp_path):
+    from matplotlib.collections import LineCollection, PolyCollection
+    from PIL import Image
+
+    from openactive.figures import write_movie
+    from openactive.figures.tissue import cell_polygons
+
+    vertices, cells, box, _ = _tissue()
+    n = cells.shape[0]
+    rng = np.random.default_rng(1)
+    psi6 = np.exp(1j * rng.uniform(-np.pi, np.pi, n))
+    z = (cells >= 0).sum(axis=1)
+    t1 = np.array([[cells[0, 0], cells[0, 1]], [cells[3, 2], cells[3, 3]]])
+    centroids = rng.uniform(0, 1, (n, 2)) * box
+    fig = plot_snapshots(centroids, box, psi6, psi6, z, path=tmp_path / "tissue.png",
+                         tissue=(vertices, cells), t1_edges=t1)
+    assert (tmp_path / "tissue.png").read_bytes()[:4] == b"\x89PNG"
+    _, owner = cell_polygons(vertices, cells, box)
+    ax0 = fig.axes[0]
+    polys = [c for c in ax0.collections if isinstance(c, PolyCollection)]
+    lines = [c for c in ax0.collections if isinstance(c, LineCollection)]
+    assert len(polys) == 1 and len(polys[0].get_paths()) == len(owner)
+    np.testing.assert_allclose(polys[0].get_array(), np.angle(psi6)[owner])
+    assert len(lines) == 1 and len(lines[0].get_segments()) >= 2
+    frames = 3
+    write_movie(tmp_path / "m.gif", np.stack([centroids] * frames), box,
+                np.stack([psi6] * frames), times=np.arange(frames),
+                vertices=np.stack([vertices] * frames), cells=np.stack([cells] * frames),
+                t1_edges=[t1, t1[:1], np.zeros((0, 2), int)])
+    with Image.open(tmp_path / "m.gif") as im:
+        assert im.n_frames == frames
