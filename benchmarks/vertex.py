@@ -1,20 +1,23 @@
-"""Benchmark of the vertex-model engine (issue 4): jtVM cell-steps per second.
+"""Benchmark of the vertex-model engine: serial vs threaded kernels at every N (issue 13.4).
 
 Runs :class:`openactive.vertex.engine.VertexEngine` (Euler, dt = 0.01, f = 0.05, tau = 5,
-T1 checks on every step, mean force removed) at N = 108, 1024 and 16384 cells with the serial
-and the threaded kernels, next to a vectorised NumPy implementation of the same step (fixed
-hexagonal topology, no T1 checks: a lower bound on its real cost) as the baseline. The NumPy
-step is checked against the engine before timing. Target (issue 4): >= 5e6 cell-steps/s at
-N = 16384 on 2 cores.
+T1 checks on every step, mean force removed) for jtVM and SPVM at N = 108 (the study's size)
+... 65536 cells, with the serial and the threaded kernel (the same loop body compiled twice;
+bit-identical results), and reports which one the engine picks by itself
+(``parallel=None``: threaded from ``PARALLEL_MIN_CELLS`` cells up) and the crossover the
+measurement suggests. Baseline: a vectorised NumPy implementation of the jtVM step (fixed
+hexagonal topology, no T1 checks: a lower bound on its real cost), checked against the engine
+before timing. Target (issue 13.4): >= 6e6 cell-steps/s at N = 108 and N = 16384 on 2 cores.
 
-The threads sleep rather than spin while they wait (``OMP_WAIT_POLICY=PASSIVE`` unless set
-otherwise): on a shared machine spinning OpenMP threads make a step 10x slower as soon as
-another process holds a core, while sleeping ones cost little when the machine is quiet.
+The engine draws the next block's normals (NumPy's PCG64, one stream) on a helper thread while
+the kernel runs; the threads of the parallel kernel sleep rather than spin while they wait
+(``OMP_WAIT_POLICY=PASSIVE`` unless set otherwise): on a shared machine spinning OpenMP threads
+make a step 10x slower as soon as another process holds a core.
 
 Usage::
 
     python benchmarks/vertex.py            # full run, writes the 'vertex' section of RESULTS.md
-    python benchmarks/vertex.py --quick    # fewer repeats, no RESULTS.md
+    python benchmarks/vertex.py --quick    # fewer repeats and sizes, no RESULTS.md
 """
 
 from __future__ import annotations
@@ -33,11 +36,14 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, median_time, write_section  # noqa: E402
 
+from openactive.vertex import engine as vertex_engine  # noqa: E402
 from openactive.vertex.dynamics import ou_coefficients  # noqa: E402
 from openactive.vertex.engine import VertexEngine  # noqa: E402
 
-SIZES = {108: (9, 12), 1024: (32, 32), 16384: (128, 128)}  # N: (n_x, n_y)
+SIZES = {108: (9, 12), 432: (18, 24), 1728: (36, 48), 6912: (72, 96), 16384: (128, 128),
+         65536: (256, 256)}  # N: (n_x, n_y)
 PARAMS = dict(model="jtvm", f=0.05, tau=5.0, dt=0.01, s0=3.72, seed=1)
+MODELS = ("jtvm", "spvm")
 
 
 class NumpyVertex:
@@ -106,57 +112,90 @@ def check_baseline() -> float:
     return float(np.abs(d).max())
 
 
+def time_sizes(sizes: dict[int, tuple[int, int]], repeats: int) -> list[dict]:
+    """Interleaved repeats of the serial and threaded engines (and the NumPy jtVM baseline)
+    at each N; medians of the seconds per step."""
+    rows = []
+    for N, (n_x, n_y) in sizes.items():
+        for model in MODELS:
+            kw = dict(PARAMS, model=model, n_x=n_x, n_y=n_y)
+            engines = {mode: VertexEngine(**kw, parallel=mode == "threaded")
+                       for mode in ("serial", "threaded")}
+            for eng in engines.values():
+                eng.step(10)  # compile / load the cache, warm up
+            base = NumpyVertex(VertexEngine(**dict(PARAMS, n_x=n_x, n_y=n_y))) \
+                if model == "jtvm" else None
+            nb = max(2, int(2e5 / N))
+            n = max(20, int(3e6 / N))
+            # interleaved repeats, so that a change of machine load hits every column alike
+            times: dict[str, list[float]] = {"numpy": [], "serial": [], "threaded": []}
+            for _ in range(repeats):
+                if base is not None:
+                    times["numpy"].append(
+                        median_time(lambda base=base, nb=nb: base.step(nb), 1) / nb)
+                for mode, eng in engines.items():
+                    times[mode].append(median_time(lambda eng=eng, n=n: eng.step(n), 1) / n)
+            t = {mode: float(np.median(v)) if v else float("nan") for mode, v in times.items()}
+            chosen = "threaded" if VertexEngine(**kw).parallel else "serial"
+            row = dict(model=model, N=N, serial=N / t["serial"], threaded=N / t["threaded"],
+                       chosen=chosen, numpy=N / t["numpy"],
+                       t1=engines["serial"].t1_count)
+            rows.append(row)
+            print(f"{model} N = {N:6d}: serial {row['serial']:9.3g}  threaded "
+                  f"{row['threaded']:9.3g} cell-steps/s  (x{row['threaded'] / row['serial']:.2f}"
+                  f"); engine picks {chosen}; T1s {row['t1']}", flush=True)
+    return rows
+
+
+def crossover(rows: list[dict], model: str) -> int | None:
+    """The smallest measured N from which the threaded kernel is faster at every larger N."""
+    sizes = sorted(r["N"] for r in rows if r["model"] == model)
+    faster = {r["N"]: r["threaded"] > r["serial"] for r in rows if r["model"] == model}
+    for N in sizes:
+        if all(faster[M] for M in sizes if M >= N):
+            return N
+    return None
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats; do not write results")
     args = ap.parse_args()
     repeats = 3 if args.quick else 5
+    sizes = {N: s for N, s in SIZES.items() if not (args.quick and N > 16384)}
     err = check_baseline()
     assert err < 1e-12, f"NumPy baseline disagrees with the engine by {err}"
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    rows = []
-    for N, (n_x, n_y) in SIZES.items():
-        base = NumpyVertex(VertexEngine(n_x=n_x, n_y=n_y, **PARAMS))
-        nb = max(2, int(2e5 / N))
-        base.step(1)
-        engines = {}
-        for parallel in (False, True):
-            eng = VertexEngine(n_x=n_x, n_y=n_y, parallel=parallel, **PARAMS)
-            eng.step(10)  # compile / load the cache, warm up
-            engines["threads" if parallel else "serial"] = eng
-        n = max(20, int(3e6 / N))
-        # interleaved repeats, so that a change of machine load hits all three alike
-        times: dict[str, list[float]] = {"numpy": [], "serial": [], "threads": []}
-        for _ in range(repeats):
-            times["numpy"].append(median_time(lambda base=base, nb=nb: base.step(nb), 1) / nb)
-            for mode, eng in engines.items():
-                times[mode].append(median_time(lambda eng=eng, n=n: eng.step(n), 1) / n)
-        t_base = float(np.median(times["numpy"]))
-        for mode, eng in engines.items():
-            t = float(np.median(times[mode]))
-            rows.append((N, mode, 1.0 / t, N / t, t_base / t, eng.t1_count))
-            print(f"N = {N:6d} {mode:8s} {1 / t:10.1f} steps/s {N / t:10.3g} cell-steps/s"
-                  f"  x{t_base / t:6.1f} vs NumPy  (T1s so far {eng.t1_count})", flush=True)
+    rows = time_sizes(sizes, repeats)
+    load_end = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    cross = {model: crossover(rows, model) for model in MODELS}
     md = [
-        "## Vertex model (jtVM), `benchmarks/vertex.py`",
+        "## Vertex model (jtVM, SPVM): serial vs threaded kernels, `benchmarks/vertex.py`",
         "",
         f"{machine()}; Numba {numba.__version__}, {numba.get_num_threads()} threads "
-        f"({numba.threading_layer()} layer); load average at start {load:.2f}; "
-        f"{time.strftime('%Y-%m-%d')}.",
+        f"({numba.threading_layer()} layer), OMP_WAIT_POLICY="
+        f"{os.environ.get('OMP_WAIT_POLICY')}; load average {load:.2f} at the start, "
+        f"{load_end:.2f} at the end (the machine was shared with other jobs: on 2 cores a load "
+        f"above 2 slows the threaded kernel most); {time.strftime('%Y-%m-%d')}.",
         "Euler, dt = 0.01, f = 0.05, tau = 5, T1 checks on every step, mean force removed; "
-        f"median of {repeats} interleaved repeats. Baseline: vectorised NumPy step, fixed "
-        "topology, no T1 checks "
+        f"median of {repeats} interleaved repeats. Cell-steps/s (N x steps per wall second); "
+        "'picked' is what the engine uses with `parallel=None` (threaded from "
+        f"`PARALLEL_MIN_CELLS` = {vertex_engine.PARALLEL_MIN_CELLS} cells up). Baseline: "
+        "vectorised NumPy jtVM step, fixed topology, no T1 checks "
         f"(agrees with the engine to {err:.1e} after one step).",
         "",
-        "| N cells | kernels | steps/s | cell-steps/s | speed-up vs NumPy |",
-        "|---:|---|---:|---:|---:|",
+        "| model | N cells | serial | threaded | threaded / serial | picked | picked cell-steps/s "
+        "| vs NumPy |",
+        "|---|---:|---:|---:|---:|---|---:|---:|",
     ]
-    md += [f"| {N} | {mode} | {sps:.1f} | {cps:.3g} | {ratio:.1f} |"
-           for N, mode, sps, cps, ratio, _ in rows]
-    load_end = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    md += ["", f"Target: >= 5e6 cell-steps/s at N = 16384 on 2 cores. OMP_WAIT_POLICY="
-           f"{os.environ.get('OMP_WAIT_POLICY')}; load average at the end {load_end:.2f} (the "
-           "machine is shared with other jobs, so threaded timings are the noisier ones)."]
+    for r in rows:
+        best = r[r["chosen"]]
+        vs = f"{best / r['numpy']:.1f}" if np.isfinite(r["numpy"]) else "-"
+        md.append(f"| {r['model']} | {r['N']} | {r['serial']:.3g} | {r['threaded']:.3g} | "
+                  f"{r['threaded'] / r['serial']:.2f} | {r['chosen']} | {best:.3g} | {vs} |")
+    md += ["", "Measured crossover (smallest N from which the threaded kernel is faster at every "
+           "larger N): " + ", ".join(f"{m} {cross[m] if cross[m] else 'none'}" for m in MODELS)
+           + ". Target: >= 6e6 cell-steps/s at N = 108 and N = 16384 on 2 cores."]
     print("\n".join(md))
     if not args.quick:
         write_section("vertex", "\n".join(md))

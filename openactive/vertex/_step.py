@@ -299,13 +299,14 @@ def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_
 
 def _compile_twice(body):
     """``(serial, threaded)`` Numba dispatchers of one loop body, each with its own on-disk
-    cache (a copy of the function under another name, so the two never share cache files)."""
-    serial = njit(cache=True)(body)
+    cache (a copy of the function under another name, so the two never share cache files).
+    Both release the GIL, so the engine can draw the next block's normals meanwhile."""
+    serial = njit(cache=True, nogil=True)(body)
     twin = types.FunctionType(body.__code__, body.__globals__, body.__name__ + "_threaded",
                               body.__defaults__, body.__closure__)
     twin.__qualname__ = body.__qualname__ + "_threaded"
     twin.__doc__ = body.__doc__
-    return serial, njit(parallel=True, cache=True)(twin)
+    return serial, njit(parallel=True, cache=True, nogil=True)(twin)
 
 
 run_steps_serial, run_steps_threaded = _compile_twice(_run_steps_body)

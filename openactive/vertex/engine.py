@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any
 
 import numba
@@ -42,7 +43,21 @@ become 10x slower when another process holds a core; ``OMP_WAIT_POLICY=PASSIVE``
 the first parallel call) avoids that, or pass ``parallel=False``.
 """
 
-_NOISE_BLOCK = 1 << 21  # normals drawn per block (16 MiB)
+_NOISE_BLOCK = 1 << 16
+"""Normals drawn per block (512 KiB: the block being read stays in cache)."""
+
+_MIN_BLOCKS = 4
+"""A call is cut into at least this many blocks (when it has as many steps), so that drawing
+the normals overlaps with the kernel for most of it."""
+
+_PREFETCH: list[ThreadPoolExecutor] = []
+
+
+def _prefetcher() -> ThreadPoolExecutor:
+    """The one worker thread that draws normals ahead of the kernel (made on first use)."""
+    if not _PREFETCH:
+        _PREFETCH.append(ThreadPoolExecutor(1, thread_name_prefix="openactive-vertex-noise"))
+    return _PREFETCH[0]
 
 
 def _finite(name: str, value: object, *, low: float, strict: bool = True,
@@ -214,7 +229,7 @@ class VertexEngine:
         self._force2 = np.empty((V, 2))
         self._pos_tmp = np.empty((V, 2))
         self._status = np.zeros(3, dtype=np.int64)
-        self._noise_buf = np.empty((0, 0))
+        self._noise_buf = np.empty((2, 0, 0))
         self._saved: list[np.ndarray] | None = None  # rollback buffers of step()
         self._saved_step = 0
         self._saved_rng: dict = {}
@@ -508,16 +523,26 @@ class VertexEngine:
                                       "finite (the run blew up); reduce dt")
 
     # ------------------------------------------------------------------ dynamics
-    def _noise(self, n: int) -> np.ndarray:
-        """Normals for ``n`` steps, ``(n, E)`` (jtVM) or ``(n, V)`` (SPVM), from the stream."""
-        if self._model == "jtvm" and self._f == 0.0:
-            return np.zeros((n, 0))  # tensions are exactly 0; draw nothing
-        width = self.n_edges if self._model == "jtvm" else self.n_vertices
-        if self._noise_buf.shape[0] < n or self._noise_buf.shape[1] != width:
-            self._noise_buf = np.empty((n, width))
-        out = self._noise_buf[:n]
-        self._rng.standard_normal(out=out)
-        return out
+    def _noise_blocks(self, n: int) -> tuple[list[int], int]:
+        """Block sizes (steps) that split a call of ``n`` steps, and the width of a block's
+        rows: ``E`` normals per step (jtVM), ``V`` (SPVM), 0 (jtVM at f = 0)."""
+        if self._model == "jtvm":
+            width = self.n_edges if self._f != 0.0 else 0
+        else:
+            width = self.n_vertices
+        size = max(1, min(_NOISE_BLOCK // max(width, 1), -(-n // _MIN_BLOCKS)))
+        blocks = [size] * (n // size)
+        if n % size:
+            blocks.append(n % size)
+        return blocks, width
+
+    def _noise_buffers(self, rows: int, width: int) -> tuple[np.ndarray, np.ndarray]:
+        """Two ``(rows, width)`` buffers (reused between calls): one is filled while the
+        kernel reads the other."""
+        buf = self._noise_buf
+        if buf.shape[1] < rows or buf.shape[2] != width:
+            self._noise_buf = buf = np.empty((2, rows, width))
+        return buf[0], buf[1]
 
     def run(self, steps: int) -> None:
         """Advance ``steps`` time steps (the :class:`~openactive.engine.Engine` contract; the
@@ -544,19 +569,30 @@ class VertexEngine:
         if n == 0:
             return
         self._save()
-        width = self.n_edges if self._model == "jtvm" else self.n_vertices
-        block = max(1, min(n, _NOISE_BLOCK // width))
-        done = 0
+        blocks, width = self._noise_blocks(n)
+        buffers = self._noise_buffers(blocks[0], width)
         m = self._mesh
-        while done < n:
-            b = min(block, n - done)
-            noise = self._noise(b)
-            _step.run_steps(self._parallel, m.positions, self._pos_tmp, m.vertex_neighbours,
-                            m.vertex_cells, m.vertex_edges, m.cell_vertices, m.cell_sides,
-                            m.edge_vertices, self._tension, self._theta, noise, np.int64(b),
-                            np.int64(self._step), self._fpar, self._ipar, self._t1_key,
-                            self._area, self._perim, self._cent, self._cent_img, self._force,
-                            self._force2, self._counters, self._status)
+        draw = self._rng.standard_normal
+        if width:
+            draw(out=buffers[0][:blocks[0]])
+        for i, b in enumerate(blocks):
+            noise = buffers[i % 2][:b]
+            # the next block's normals are drawn while the kernel (which releases the GIL)
+            # runs: the same stream in the same order, so the results do not change
+            ahead = None
+            if width and i + 1 < len(blocks):
+                ahead = _prefetcher().submit(draw, out=buffers[(i + 1) % 2][:blocks[i + 1]])
+            try:
+                _step.run_steps(self._parallel, m.positions, self._pos_tmp,
+                                m.vertex_neighbours, m.vertex_cells, m.vertex_edges,
+                                m.cell_vertices, m.cell_sides, m.edge_vertices, self._tension,
+                                self._theta, noise, np.int64(b), np.int64(self._step),
+                                self._fpar, self._ipar, self._t1_key, self._area, self._perim,
+                                self._cent, self._cent_img, self._force, self._force2,
+                                self._counters, self._status)
+            finally:
+                if ahead is not None:
+                    ahead.result()  # never leave a draw running (roll-back resets the stream)
             code, s, index = (int(x) for x in self._status)
             if code != _checks.OK:
                 bad_step = self._step + s
@@ -571,7 +607,6 @@ class VertexEngine:
                     f"{what}. The engine was reset to step {self._step}, its state before "
                     "this call; try a smaller dt or f, or a larger t1_threshold.")
             self._step += b
-            done += b
         if check:
             try:
                 self.check()

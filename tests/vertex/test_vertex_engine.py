@@ -227,3 +227,21 @@ def test_restore_errors_say_what_does_not_match():
     with pytest.raises(SimulationError, match="rng_state"):
         eng.restore(dict(state, rng_state=np.array('{"bit_generator": "MT19937"}')))
     assert_same_state(eng.checkpoint(), before)  # every refusal left the engine unchanged
+
+
+@pytest.mark.parametrize("model", ["jtvm", "spvm"])
+def test_drawing_ahead_changes_nothing(model, monkeypatch):
+    """Normals drawn block by block on the helper thread while the kernel runs are the draws of
+    one synchronous block: same stream, same order, bit-identical state."""
+    from openactive.vertex import engine as vertex_engine
+
+    kw = dict(HOT, model=model, seed=11)
+    ahead = VertexEngine(**kw)
+    monkeypatch.setattr(vertex_engine, "_NOISE_BLOCK", 72)  # one step per block: 500 blocks
+    ahead.step(500)
+    monkeypatch.setattr(vertex_engine, "_NOISE_BLOCK", 1 << 22)
+    monkeypatch.setattr(vertex_engine, "_MIN_BLOCKS", 1)  # one block, nothing drawn ahead
+    whole = VertexEngine(**kw)
+    whole.step(500)
+    assert whole.t1_count > 0
+    assert_same_state(ahead.checkpoint(), whole.checkpoint())
