@@ -20,11 +20,9 @@ import numba
 import numpy as np
 import openmm
 
+from integrators.force_groups import ACTIVE_GROUP, INTERACTION_GROUP
+from openactive.particles import _neighbors
 from openactive.units import strip
-
-#: Force-group numbers shared with ``integrators/``.
-INTERACTION_GROUP = 0
-ACTIVE_GROUP = 1
 
 
 def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.CustomNonbondedForce:
@@ -70,22 +68,42 @@ class FusedDiskForce:
     Reads theta_mu from z and returns ``-dU/dr_mu + lambda_mu`` in-plane and 0 along z, with
     ``lambda_mu = f_self u(theta_mu) + f_pair sum_nu (u_mu - u_nu) beta(r_mu_nu)`` (ABP: f_pair = 0;
     pABP: f_self = 0). The energy returned is the repulsion energy. All in float64. Picklable
-    (a module-level class), so Systems serialise.
+    (a module-level class; the neighbour lists and buffers are not pickled), so Systems
+    serialise.
+
+    Pairs come from a Verlet list (``_neighbors.VerletList``) of radius r_c + ``skin``, rebuilt
+    only when a disk has moved more than skin/2 since the last build; each disk sums its pairs
+    in the order of a cell list of cells >= r_c (so the result does not depend on when the list
+    was built). The call from OpenMM reuses its buffers: no per-step allocation.
 
     Args:
         D: diameter [length]. k: stiffness [energy/length^2]. pair_energy: prefactor c.
         f_self: ABP drive [energy/length]. f_pair: pABP prefactor [energy/length].
         Dp: range D' of beta [length]. Lx, Ly: box [length].
+        skin: Verlet-list margin [length] (None: :data:`SKIN`, less where the box is small).
     """
 
     def __init__(self, D: float, k: float, pair_energy: float, f_self: float, f_pair: float,
-                 Dp: float, Lx: float, Ly: float) -> None:
+                 Dp: float, Lx: float, Ly: float, skin: float | None = None) -> None:
         self.D, self.k, self.pair_energy = float(D), float(k), float(pair_energy)
         self.f_self, self.f_pair, self.Dp = float(f_self), float(f_pair), float(Dp)
         self.box = (float(Lx), float(Ly))
+        self.skin = None if skin is None else float(skin)
+        self._cache: dict = {}
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_cache"] = {}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        state.setdefault("skin", None)
+        state["_cache"] = {}
+        self.__dict__.update(state)
 
     def __call__(self, state: openmm.State) -> tuple[float, np.ndarray]:
-        return self._forces(strip(state.getPositions(asNumpy=True)), True, True)
+        pos = strip(state.getPositions(asNumpy=True))
+        return self._forces(pos, True, True, self._buffers(pos.shape[0]).out)
 
     def evaluate(self, positions: np.ndarray, angles: np.ndarray, interaction: bool = True,
                  active: bool = True) -> tuple[float, np.ndarray]:
@@ -94,19 +112,61 @@ class FusedDiskForce:
         pos = np.empty((positions.shape[0], 3))
         pos[:, :2] = positions
         pos[:, 2] = angles
-        return self._forces(pos, interaction, active)
+        return self._forces(pos, interaction, active, np.zeros((pos.shape[0], 3)))
 
-    def _forces(self, pos: np.ndarray, interaction: bool, active: bool
+    def cutoff(self, active: bool = True) -> float:
+        """The range r_c of the pass [length]: D, or max(D, D') for pABP's active part."""
+        return max(self.D, self.Dp if (self.f_pair != 0.0 and active) else 0.0)
+
+    def neighbour_list(self, n: int, active: bool = True) -> _neighbors.VerletList:
+        """The Verlet list the pass uses for ``n`` disks (one per cutoff; made on first use)."""
+        rc = self.cutoff(active)
+        key = ("list", n, rc)
+        if key not in self._cache:
+            skin = SKIN if self.skin is None else self.skin
+            skin = min(skin, 0.5 * min(self.box) - rc - 1e-9)  # the list radius fits the box
+            self._cache[key] = _neighbors.VerletList(n, self.box, rc, skin,
+                                                     parallel=n >= PARALLEL_MIN_N)
+        return self._cache[key]
+
+    def _buffers(self, n: int) -> _Buffers:
+        key = ("buffers", n)
+        if key not in self._cache:
+            self._cache[key] = _Buffers(n)
+        return self._cache[key]
+
+    def _forces(self, pos: np.ndarray, interaction: bool, active: bool, out: np.ndarray
                 ) -> tuple[float, np.ndarray]:
         k = self.k if interaction else 0.0
         f_self = self.f_self if active else 0.0
         f_pair = self.f_pair if active else 0.0
-        rc = max(self.D, self.Dp if f_pair != 0.0 else 0.0)
-        out = np.zeros((pos.shape[0], 3))
-        kernel = _fused_parallel if pos.shape[0] >= PARALLEL_MIN_N else _fused_serial
-        energy = kernel(np.ascontiguousarray(pos), self.box[0], self.box[1], self.D, k,
-                        self.pair_energy, f_pair, f_self, self.Dp, rc, out)
+        n = pos.shape[0]
+        rc = self.cutoff(active)
+        Lx, Ly = self.box
+        b = self._buffers(n)
+        parallel = n >= PARALLEL_MIN_N
+        ncx, ncy = int(Lx / rc), int(Ly / rc)  # the cells that fix each disk's summation order
+        _prepare[parallel](pos, Lx, Ly, ncx, ncy, b.x, b.y, b.cos, b.sin, b.cx, b.cy)
+        nl = self.neighbour_list(n, active)
+        nl.update(b.x, b.y)
+        energy = _pass[parallel](b.x, b.y, b.cos, b.sin, b.cx, b.cy, ncx, ncy,
+                                 ncx < 3 or ncy < 3, nl.start, nl.neighbours,
+                                 nl.scratch_index, nl.scratch_key, nl.scratch_dx,
+                                 nl.scratch_dy, Lx, Ly, self.D, k, self.pair_energy, f_pair,
+                                 f_self, self.Dp, rc, out, b.energy)
         return energy, out
+
+
+class _Buffers:
+    """Per-disk work arrays of one :class:`FusedDiskForce` (wrapped positions, cos, sin, cells,
+    energies) and the (N, 3) force array returned to OpenMM, which copies it."""
+
+    def __init__(self, n: int) -> None:
+        self.x, self.y, self.cos, self.sin = (np.empty(n) for _ in range(4))
+        self.cx = np.empty(n, dtype=np.int64)
+        self.cy = np.empty(n, dtype=np.int64)
+        self.energy = np.empty(n)
+        self.out = np.zeros((n, 3))
 
 
 @numba.njit(cache=True)
@@ -130,97 +190,116 @@ def _pair(dx, dy, D, k, c, f, Dp, ci, si, cj, sj):  # pragma: no cover - numba
     return fx, fy, e
 
 
-def _fused_kernel_body(pos, Lx, Ly, D, k, c, f, f_self, Dp, rc, out):  # pragma: no cover
-    """Sum of pair forces on every particle plus f_self u(theta); cell list (cells >= rc,
-    >= 3 per side) or, for small boxes, all pairs with the minimum image. Each particle sums
-    its own pairs (no write races)."""
-    n = pos.shape[0]
-    cth = np.cos(pos[:, 2])
-    sth = np.sin(pos[:, 2])
-    x = pos[:, 0] - Lx * np.floor(pos[:, 0] / Lx)
-    y = pos[:, 1] - Ly * np.floor(pos[:, 1] / Ly)
-    ncx = int(Lx / rc)
-    ncy = int(Ly / rc)
-    energy = np.zeros(n)
-    if ncx < 3 or ncy < 3:
-        for i in numba.prange(n):
-            ax = 0.0
-            ay = 0.0
-            for j in range(n):
-                if j == i:
-                    continue
+def _prepare_body(pos, Lx, Ly, ncx, ncy, x, y, cth, sth, cx, cy):  # pragma: no cover
+    """Wrap the positions into [0, L), cos and sin of theta (= z), and each disk's cell of
+    the summation-order grid (ncx x ncy cells, unused if fewer than 3 per side)."""
+    sx = ncx / Lx
+    sy = ncy / Ly
+    for i in numba.prange(pos.shape[0]):
+        xi = pos[i, 0] - Lx * np.floor(pos[i, 0] / Lx)
+        yi = pos[i, 1] - Ly * np.floor(pos[i, 1] / Ly)
+        x[i] = xi
+        y[i] = yi
+        cth[i] = math.cos(pos[i, 2])
+        sth[i] = math.sin(pos[i, 2])
+        cx[i] = min(int(xi * sx), ncx - 1)
+        cy[i] = min(int(yi * sy), ncy - 1)
+
+
+def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, sidx, skey, sdx, sdy,
+               Lx, Ly, D, k, c, f, f_self, Dp, rc, out, energy):  # pragma: no cover
+    """Sum of pair forces on every disk over its Verlet row, plus f_self u(theta).
+
+    Each disk sums its contributing pairs (r < rc) in cell-list order: by the offset
+    (oy, ox) in {-1, 0, 1}^2 of the other disk's cell (cells >= rc), then by index; the other
+    disk's image is the one in that cell, so dx = (x_j + shift) - x_i. In boxes with fewer than
+    3 such cells per side: all pairs in index order, dx = x_j - x_i - L rint((x_j - x_i)/L).
+    Each disk writes only its own row of the scratch arrays (no write races)."""
+    n = x.shape[0]
+    rc2 = rc * rc
+    for i in numba.prange(n):
+        ax = 0.0
+        ay = 0.0
+        ci = cth[i]
+        si = sth[i]
+        if small:
+            ei = 0.0
+            for p in range(start[i], start[i + 1]):
+                j = nbrs[p]
                 dx = x[j] - x[i]
                 dy = y[j] - y[i]
                 dx -= Lx * np.rint(dx / Lx)
                 dy -= Ly * np.rint(dy / Ly)
-                fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, cth[i], sth[i], cth[j], sth[j])
+                fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, ci, si, cth[j], sth[j])
                 ax += fx
                 ay += fy
-                energy[i] += 0.5 * e
-            out[i, 0] = ax + f_self * cth[i]
-            out[i, 1] = ay + f_self * sth[i]
-        return energy.sum()
-    # counting sort of the particles by cell
-    cell_of = np.empty(n, dtype=np.int64)
-    count = np.zeros(ncx * ncy + 1, dtype=np.int64)
-    for i in range(n):
-        cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
-        cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
-        cell_of[i] = cy * ncx + cx
-        count[cell_of[i] + 1] += 1
-    start = np.cumsum(count)
-    fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        order[fill[cell_of[i]]] = i
-        fill[cell_of[i]] += 1
-    xs = x[order]
-    ys = y[order]
-    cs = cth[order]
-    ss = sth[order]
-    for a in numba.prange(n):
-        i = order[a]
-        cx = cell_of[i] % ncx
-        cy = cell_of[i] // ncx
-        ax = 0.0
-        ay = 0.0
-        ei = 0.0
-        for oy in range(-1, 2):
-            ny = cy + oy
-            shy = 0.0
-            if ny < 0:
-                ny += ncy
-                shy = -Ly
-            elif ny >= ncy:
-                ny -= ncy
-                shy = Ly
-            for ox in range(-1, 2):
-                nx = cx + ox
+                ei += 0.5 * e
+            energy[i] = ei
+        else:
+            a = start[i]
+            m = a
+            cxi = ccx[i]
+            cyi = ccy[i]
+            for p in range(a, start[i + 1]):
+                j = nbrs[p]
+                ox = ccx[j] - cxi
                 shx = 0.0
-                if nx < 0:
-                    nx += ncx
+                if ox > 1:
+                    ox -= ncx
                     shx = -Lx
-                elif nx >= ncx:
-                    nx -= ncx
+                elif ox < -1:
+                    ox += ncx
                     shx = Lx
-                other = ny * ncx + nx
-                for b in range(start[other], start[other + 1]):
-                    if b == a:
-                        continue
-                    dx = xs[b] + shx - x[i]
-                    dy = ys[b] + shy - y[i]
-                    fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, cth[i], sth[i], cs[b], ss[b])
-                    ax += fx
-                    ay += fy
-                    ei += e
-        out[i, 0] = ax + f_self * cth[i]
-        out[i, 1] = ay + f_self * sth[i]
-        energy[i] = 0.5 * ei
+                if ox > 1 or ox < -1:
+                    continue
+                oy = ccy[j] - cyi
+                shy = 0.0
+                if oy > 1:
+                    oy -= ncy
+                    shy = -Ly
+                elif oy < -1:
+                    oy += ncy
+                    shy = Ly
+                if oy > 1 or oy < -1:
+                    continue
+                dx = x[j] + shx - x[i]
+                dy = y[j] + shy - y[i]
+                if dx * dx + dy * dy >= rc2:
+                    continue  # contributes exactly 0
+                key = 3 * (oy + 1) + ox + 1
+                # stable insertion by key (rows are sorted by index, so ties keep index order)
+                q = m
+                while q > a and skey[q - 1] > key:
+                    skey[q] = skey[q - 1]
+                    sidx[q] = sidx[q - 1]
+                    sdx[q] = sdx[q - 1]
+                    sdy[q] = sdy[q - 1]
+                    q -= 1
+                skey[q] = key
+                sidx[q] = j
+                sdx[q] = dx
+                sdy[q] = dy
+                m += 1
+            ei = 0.0
+            for q in range(a, m):
+                j = sidx[q]
+                fx, fy, e = _pair(sdx[q], sdy[q], D, k, c, f, Dp, ci, si, cth[j], sth[j])
+                ax += fx
+                ay += fy
+                ei += e
+            energy[i] = 0.5 * ei
+        out[i, 0] = ax + f_self * ci
+        out[i, 1] = ay + f_self * si
+        out[i, 2] = 0.0
     return energy.sum()
 
 
+#: Verlet-list skin [length] (``benchmarks/profile_particles.py`` measured the choice).
+SKIN = 0.4
 #: Below this many particles one thread is faster than two (thread start-up dominates, and
 #: OpenMP threads spin badly when the machine is oversubscribed).
 PARALLEL_MIN_N = 8192
-_fused_serial = numba.njit(cache=True)(_fused_kernel_body)
-_fused_parallel = numba.njit(parallel=True)(_fused_kernel_body)
+_prepare = {False: numba.njit(cache=True)(_prepare_body),
+            True: numba.njit(cache=True, parallel=True)(_prepare_body)}
+_pass = {False: numba.njit(cache=True)(_pass_body),
+         True: numba.njit(cache=True, parallel=True)(_pass_body)}

@@ -92,3 +92,79 @@ def test_parallel_kernel_at_large_n_matches_tree_reference(model):
     F_ref, A_ref = tree_forces(pos, theta, sim.state().box, model, 0.1)
     assert rel(sim.interaction_forces(), F_ref) <= 1e-12
     assert rel(sim.active_forces(), A_ref) <= 1e-12
+
+
+# --- the Verlet list of the fused pass (issue 13) ------------------------------------------------
+
+
+def moving_force(model: str, f: float = 0.1, n_x: int = 10, n_y: int = 10, seed: int = 11):
+    """The FusedDiskForce of a 10 x 10 scene, its lattice, box and a generator."""
+    from openactive.particles import forces
+    from openactive.particles.initial import lattice_spacing, triangular_lattice
+
+    lattice, box = triangular_lattice(n_x, n_y, lattice_spacing(1.0, 2.0))
+    f_self, f_pair = (f, 0.0) if model == "abp" else (0.0, f)
+    return (forces.FusedDiskForce(2.0, 1.0, 0.5, f_self, f_pair, 3.0, *box), lattice,
+            np.asarray(box), np.random.default_rng(seed))
+
+
+def assert_matches_direct(force, pos, theta, box, model, f):
+    F_ref, A_ref = direct_forces(pos, theta, box, model, f)
+    # both ranges: D alone (interaction only: the list of cutoff D) and D' (pABP's active part)
+    assert rel(force.evaluate(pos, theta, active=False)[1][:, :2], F_ref) <= 1e-12
+    assert rel(force.evaluate(pos, theta, interaction=False)[1][:, :2], A_ref) <= 1e-12
+    assert rel(force.evaluate(pos, theta)[1][:, :2], F_ref + A_ref) <= 1e-12
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_verlet_pass_matches_direct_sum_after_arbitrary_motion(model, parallel, monkeypatch):
+    """Random walks of every size: small ones reuse the list, large ones rebuild it; every
+    evaluation equals the O(N^2) pair sum. ``parallel`` picks the threaded compilation."""
+    from openactive.particles import forces
+
+    monkeypatch.setattr(forces, "PARALLEL_MIN_N", 0 if parallel else 10**9)
+    force, pos, box, rng = moving_force(model)
+    theta = rng.uniform(0.0, 2 * np.pi, len(pos))
+    reused = rebuilt = 0
+    for step in range(8):
+        pos = pos + rng.normal(0.0, 0.5 if step % 4 == 3 else 0.02, pos.shape)
+        theta = theta + rng.normal(0.0, 0.3, len(theta))
+        lists = [force.neighbour_list(len(pos), a) for a in (False, True)]
+        before = [nl.builds for nl in lists]
+        assert_matches_direct(force, pos + box * rng.integers(-3, 4, pos.shape), theta, box,
+                              model, 0.1)
+        grew = [nl.builds - b for nl, b in zip(lists, before, strict=True)]
+        rebuilt += sum(g > 0 for g in grew)
+        reused += sum(g == 0 for g in grew)
+        assert all(nl.parallel == parallel for nl in lists)
+    assert reused > 0 and rebuilt > 0  # both paths were exercised
+    assert force.neighbour_list(len(pos), True).cutoff == (3.0 if model == "pabp" else 2.0)
+
+
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_verlet_pass_sees_a_particle_that_crosses_the_skin_in_one_step(model):
+    force, pos, box, rng = moving_force(model, seed=12)
+    pos = pos + rng.normal(0.0, 0.1, pos.shape)  # off the lattice, where forces are ~1e-15
+    theta = rng.uniform(0.0, 2 * np.pi, len(pos))
+    assert_matches_direct(force, pos, theta, box, model, 0.1)
+    nl = force.neighbour_list(len(pos), True)
+    far = 70
+    assert far not in nl.neighbours[nl.start[0]:nl.start[1]]
+    pos = pos.copy()
+    pos[0] = pos[far] + np.array([0.9, 0.6])  # from beyond r_c + skin to overlapping, one step
+    builds = nl.builds
+    assert_matches_direct(force, pos, theta, box, model, 0.1)
+    assert nl.builds == builds + 1
+
+
+def test_openmm_call_reuses_its_buffers_and_the_force_still_pickles():
+    import pickle
+
+    sim, pos, theta = disordered("pabp", "CPU", "fused")
+    fused = sim.engine._fused
+    sim.engine.step(3)
+    out = fused._buffers(sim.scene.n).out
+    assert fused._forces(np.column_stack([pos, theta]), True, True, out)[1] is out
+    clone = pickle.loads(pickle.dumps(fused))
+    np.testing.assert_array_equal(clone.evaluate(pos, theta)[1], fused.evaluate(pos, theta)[1])

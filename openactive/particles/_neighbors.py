@@ -1,0 +1,193 @@
+"""Verlet neighbour list with a skin, for the fused disk kernel (``forces.FusedDiskForce``).
+
+The list holds, for every disk, the disks within ``r_list = r_c + skin`` (minimum image) when it
+was built, in CSR form (``start``, ``neighbours``, each row sorted by index). It stays valid
+while no disk has moved more than ``skin / 2`` since the build: two disks then approach by at
+most ``skin``, so every pair closer than ``r_c`` is in the list. :meth:`VerletList.update`
+checks that on every call and rebuilds when it fails. Displacements are measured with the
+minimum image, so positions may be wrapped differently from call to call.
+
+Building uses cells of side >= ``r_list`` (at least 3 per side), or all pairs in small boxes.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+def _count_body(x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, count):  # pragma: no cover
+    """Number of neighbours of each disk within sqrt(rl2) (minimum image)."""
+    n = x.shape[0]
+    for i in numba.prange(n):
+        m = 0
+        if small:
+            for j in range(n):
+                if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
+                    m += 1
+        else:
+            cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
+            cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
+            for oy in range(-1, 2):
+                ny = (cy + oy) % ncy
+                for ox in range(-1, 2):
+                    other = ny * ncx + (cx + ox) % ncx
+                    for b in range(cell_start[other], cell_start[other + 1]):
+                        j = members[b]
+                        if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
+                            m += 1
+        count[i] = m
+
+
+def _fill_body(x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, start,
+               neighbours):  # pragma: no cover
+    """Write each disk's neighbours into its row and sort the row by index."""
+    n = x.shape[0]
+    for i in numba.prange(n):
+        p = start[i]
+        if small:
+            for j in range(n):
+                if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
+                    neighbours[p] = j
+                    p += 1
+        else:
+            cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
+            cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
+            for oy in range(-1, 2):
+                ny = (cy + oy) % ncy
+                for ox in range(-1, 2):
+                    other = ny * ncx + (cx + ox) % ncx
+                    for b in range(cell_start[other], cell_start[other + 1]):
+                        j = members[b]
+                        if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
+                            neighbours[p] = j
+                            p += 1
+        # insertion sort of the (short) row
+        for a in range(start[i] + 1, start[i + 1]):
+            v = neighbours[a]
+            b = a - 1
+            while b >= start[i] and neighbours[b] > v:
+                neighbours[b + 1] = neighbours[b]
+                b -= 1
+            neighbours[b + 1] = v
+
+
+def _moved_body(x, y, x0, y0, Lx, Ly, limit2):  # pragma: no cover
+    """How many disks moved more than sqrt(limit2) from (x0, y0) (minimum image)."""
+    moved = 0
+    for i in numba.prange(x.shape[0]):
+        if _dist2(x[i] - x0[i], y[i] - y0[i], Lx, Ly) > limit2:
+            moved += 1
+    return moved
+
+
+@numba.njit(cache=True, inline="always")
+def _dist2(dx, dy, Lx, Ly):  # pragma: no cover - numba
+    dx -= Lx * np.rint(dx / Lx)
+    dy -= Ly * np.rint(dy / Ly)
+    return dx * dx + dy * dy
+
+
+@numba.njit(cache=True)
+def _cell_members(x, y, Lx, Ly, ncx, ncy):  # pragma: no cover - numba
+    """Counting sort of the disks by cell: (cell_start, members), members in index order."""
+    n = x.shape[0]
+    cell_of = np.empty(n, dtype=np.int64)
+    cell_start = np.zeros(ncx * ncy + 1, dtype=np.int64)
+    for i in range(n):
+        cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
+        cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
+        cell_of[i] = cy * ncx + cx
+        cell_start[cell_of[i] + 1] += 1
+    for c in range(ncx * ncy):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    members = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        members[fill[cell_of[i]]] = i
+        fill[cell_of[i]] += 1
+    return cell_start, members
+
+
+_kernels = {}
+for _name, _body in (("count", _count_body), ("fill", _fill_body), ("moved", _moved_body)):
+    _kernels[_name, False] = numba.njit(cache=True)(_body)
+    _kernels[_name, True] = numba.njit(cache=True, parallel=True)(_body)
+
+
+class VerletList:
+    """Neighbour list of ``n`` disks in an ``Lx x Ly`` periodic box, radius ``r_c + skin``.
+
+    Args:
+        n: number of disks. box: (Lx, Ly) [length].
+        cutoff: the interaction range r_c [length]. skin: the list's margin [length], > 0.
+        parallel: use the multi-threaded compilations.
+
+    Attributes:
+        start, neighbours: the CSR list (row i is ``neighbours[start[i]:start[i + 1]]``).
+        scratch_*: one slot per list entry, free for a kernel to use row by row (threads
+            never share a row), so a force pass allocates nothing.
+        builds: how many times the list was built (for tests and benchmarks).
+    """
+
+    def __init__(self, n: int, box: tuple[float, float], cutoff: float, skin: float,
+                 parallel: bool = False) -> None:
+        if not skin > 0:
+            raise ValueError(f"skin must be > 0, got {skin!r}")
+        self.n, self.box = int(n), (float(box[0]), float(box[1]))
+        self.cutoff, self.skin = float(cutoff), float(skin)
+        self.r_list = self.cutoff + self.skin
+        if 2 * self.r_list > min(self.box):
+            raise ValueError(f"the box {self.box} is smaller than twice the list radius "
+                             f"{self.r_list} (cutoff + skin): use a smaller skin")
+        self.parallel = bool(parallel)
+        self.ncx = int(self.box[0] / self.r_list)
+        self.ncy = int(self.box[1] / self.r_list)
+        self.small = self.ncx < 3 or self.ncy < 3
+        self.x0 = np.empty(self.n)
+        self.y0 = np.empty(self.n)
+        self.start = np.zeros(self.n + 1, dtype=np.int64)
+        self.neighbours = np.empty(0, dtype=np.int64)
+        self._grow(0)
+        self.builds = 0
+        self._valid = False
+
+    def _grow(self, size: int) -> None:
+        """(Re)allocate the list and the per-entry scratch rows the force pass writes
+        (``scratch_index``, ``scratch_key``, ``scratch_dx``, ``scratch_dy``)."""
+        self.neighbours = np.empty(size, dtype=np.int64)
+        self.scratch_index = np.empty(size, dtype=np.int64)
+        self.scratch_key = np.empty(size, dtype=np.int64)
+        self.scratch_dx = np.empty(size)
+        self.scratch_dy = np.empty(size)
+
+    def update(self, x: np.ndarray, y: np.ndarray) -> bool:
+        """Rebuild the list if some disk at wrapped ``(x, y)`` moved more than skin/2 since the
+        last build (or there was none). Returns whether it rebuilt."""
+        Lx, Ly = self.box
+        if self._valid and _kernels["moved", self.parallel](
+                x, y, self.x0, self.y0, Lx, Ly, 0.25 * self.skin * self.skin) == 0:
+            return False
+        self.build(x, y)
+        return True
+
+    def build(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Build the list at wrapped positions ``(x, y)`` (each in [0, L])."""
+        Lx, Ly = self.box
+        rl2 = self.r_list * self.r_list
+        ncx, ncy = (1, 1) if self.small else (self.ncx, self.ncy)
+        cell_start, members = _cell_members(x, y, Lx, Ly, ncx, ncy)
+        count = np.empty(self.n, dtype=np.int64)
+        _kernels["count", self.parallel](x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members,
+                                         self.small, count)
+        self.start[0] = 0
+        np.cumsum(count, out=self.start[1:])
+        total = int(self.start[-1])
+        if self.neighbours.shape[0] < total:  # grow with room, so rebuilds rarely allocate
+            self._grow(int(total * 1.25) + 16)
+        _kernels["fill", self.parallel](x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members,
+                                        self.small, self.start, self.neighbours)
+        self.x0[:] = x
+        self.y0[:] = y
+        self.builds += 1
+        self._valid = True
