@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numba
 import numpy as np
 
+from openactive import checks
 from openactive.crystal import triangular_lattice
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
@@ -60,47 +61,8 @@ def _prefetcher() -> ThreadPoolExecutor:
     return _PREFETCH[0]
 
 
-def _finite(name: str, value: object, *, low: float, strict: bool = True,
-            high: float | None = None) -> float:
-    """Return ``value`` as a float, or raise ValueError naming it and the allowed range."""
-    allowed = (f"a finite real number {'>' if strict else '>='} {low:g}"
-               + (f" and < {high:g}" if high is not None else ""))
-    ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
-    if ok:
-        x = float(value)
-        ok = math.isfinite(x) and (x > low if strict else x >= low)
-        ok = ok and (high is None or x < high)
-    if not ok:
-        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
-    return x
-
-
-def _integer(name: str, value: object, *, low: int, even: bool = False) -> int:
-    """Return ``value`` as an int, or raise ValueError naming it and the allowed range."""
-    ok = (not isinstance(value, bool) and isinstance(value, numbers.Integral) and value >= low
-          and not (even and value % 2))
-    if not ok:
-        allowed = f"an{' even' if even else ''} integer >= {low}"
-        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
-    return int(value)
-
-
-def _choice(name: str, value: object, options: Any) -> str:
-    """Return ``value`` if it is one of the string ``options``, else raise ValueError."""
-    if not isinstance(value, str) or value not in options:
-        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: "
-                         + ", ".join(repr(o) for o in sorted(options)))
-    return value
-
-
-def _flag(name: str, value: object, *, none: bool = False) -> bool | None:
-    """Return ``value`` as a bool (or None if ``none``), else raise ValueError."""
-    if none and value is None:
-        return None
-    if not isinstance(value, (bool, np.bool_)):
-        allowed = "None, True or False" if none else "True or False"
-        raise ValueError(f"VertexEngine: {name} = {value!r} is out of range; allowed: {allowed}")
-    return bool(value)
+def _real(name: str, value: object, low: float, **kw: Any) -> float:
+    return checks.real(f"VertexEngine: {name}", value, low, **kw)
 
 
 class VertexEngine:
@@ -166,34 +128,37 @@ class VertexEngine:
         seed: int = 0,
         parallel: bool | None = None,
     ) -> None:
-        self._model = _choice("model", model, MODELS)
-        self._integrator = _choice("integrator", integrator, INTEGRATORS)
-        self._n_x = _integer("n_x", n_x, low=3)
-        self._n_y = _integer("n_y", n_y, low=4, even=True)
-        self._f = _finite("f", f, low=0.0, strict=False)
-        self._tau = _finite("tau", tau, low=0.0)
-        self._dt = _finite("dt", dt, low=0.0)
-        self._s0 = _finite("s0", s0, low=0.0)
-        self._k = _finite("k", k, low=0.0)
-        self._A0 = _finite("A0", A0, low=0.0)
-        self._zeta = _finite("zeta", zeta, low=0.0)
-        self._t1_threshold = _finite("t1_threshold", t1_threshold, low=0.0)
-        self._t1_length = _finite("t1_length", t1_length, low=self._t1_threshold,
-                                  high=math.sqrt(self._A0))
+        self._model = checks.choice("VertexEngine: model", model, sorted(MODELS))
+        self._integrator = checks.choice("VertexEngine: integrator", integrator,
+                                         sorted(INTEGRATORS))
+        self._n_x = checks.integer("VertexEngine: n_x", n_x, 3)
+        self._n_y = checks.integer("VertexEngine: n_y", n_y, 4, even=True)
+        self._f = _real("f", f, 0.0)
+        self._tau = _real("tau", tau, 0.0, low_open=True)
+        self._dt = _real("dt", dt, 0.0, low_open=True)
+        self._s0 = _real("s0", s0, 0.0, low_open=True)
+        self._k = _real("k", k, 0.0, low_open=True)
+        self._A0 = _real("A0", A0, 0.0, low_open=True)
+        self._zeta = _real("zeta", zeta, 0.0, low_open=True)
+        self._t1_threshold = _real("t1_threshold", t1_threshold, 0.0, low_open=True)
+        self._t1_length = _real("t1_length", t1_length, self._t1_threshold, low_open=True,
+                                high=math.sqrt(self._A0), high_open=True)
         if D_r is None:
             self._D_r = default_D_r(self._tau)
             self._D_r_convention = "SPEC: D_r = 1/(2 tau)"
         else:
-            self._D_r = _finite("D_r", D_r, low=0.0, strict=False)
+            self._D_r = _real("D_r", D_r, 0.0)
             if math.isclose(self._D_r, 1.0 / self._tau, rel_tol=1e-12):
                 self._D_r_convention = "study: D_r = 1/tau"
             elif math.isclose(self._D_r, 0.5 / self._tau, rel_tol=1e-12):
                 self._D_r_convention = "SPEC: D_r = 1/(2 tau)"
             else:
                 self._D_r_convention = "custom"
-        self._remove_mean_force = _flag("remove_mean_force", remove_mean_force)
-        self._seed = _integer("seed", seed, low=0)
-        parallel = _flag("parallel", parallel, none=True)
+        self._remove_mean_force = checks.boolean("VertexEngine: remove_mean_force",
+                                                 remove_mean_force)
+        self._seed = checks.integer("VertexEngine: seed", seed, 0)
+        if parallel is not None:
+            parallel = checks.boolean("VertexEngine: parallel", parallel)
 
         self._mesh = Mesh.hexagonal(self._n_x, self._n_y, self._A0)
         V, N, E = self._mesh.n_vertices, self._mesh.n_cells, self._mesh.n_edges

@@ -50,7 +50,7 @@ def test_from_scene_translates_the_scene(model):
         "t1_threshold", "t1_length", "D_r_value", "integrator", "remove_mean_force", "seed")},
         n_y=2)
     with pytest.raises(SceneError, match=f"rejected by the {model} engine: VertexEngine: n_y = 2 "
-                                         "is out of range; allowed: an even integer >= 4"):
+                                         "is out of range; allowed: 4 <= n_y"):
         VertexEngine.from_scene(bad)
 
 
@@ -110,14 +110,16 @@ def test_forces_dict_and_checkpoint_round_trip():
 
 def test_argument_errors_name_the_field_and_the_range():
     with pytest.raises(ValueError, match=r"VertexEngine: dt = -0.1 is out of range; allowed: "
-                                         r"a finite real number > 0"):
+                                         r"0.0 < dt \(finite\)"):
         VertexEngine(**dict(KW, dt=-0.1))
-    with pytest.raises(ValueError, match=r"t1_length = 2.0 is out of range; allowed: a finite "
-                                         r"real number > 0.02 and < 1"):
+    with pytest.raises(ValueError, match=r"VertexEngine: t1_length = 2.0 is out of range; "
+                                         r"allowed: 0.02 < t1_length < 1.0"):
         VertexEngine(**dict(KW, t1_length=2.0))
-    with pytest.raises(ValueError, match=r"model = 'vm' is out of range; allowed: 'jtvm', "
-                                         r"'spvm'"):
+    with pytest.raises(ValueError, match=r"VertexEngine: model = 'vm' is not allowed; choose "
+                                         r"one of 'jtvm', 'spvm'"):
         VertexEngine(**dict(KW, model="vm"))
+    with pytest.raises(ValueError, match=r"VertexEngine: n_y = 5 must be even"):
+        VertexEngine(**dict(KW, n_y=5))
 
 
 def test_automatic_kernel_choice_follows_the_crossover(monkeypatch):
