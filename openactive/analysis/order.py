@@ -4,14 +4,13 @@
     psi_q0,i = exp(i q0 . (r_i - r_0)),
     Psi_x    = < |(1/N) sum_i psi_x,i| >.
 
-Neighbours come from scipy.spatial's Delaunay triangulation (Qhull) of the particles plus a
-padding shell of periodic images, which is checked to be wide enough (every triangle that
-touches a particle in the box has its circumcircle inside the padded region; if not, the shell
-is widened and the triangulation redone), so the result is the periodic triangulation. A
-Delaunay edge counts as a Voronoi neighbour only if its dual Voronoi edge has a length above
-``min_edge`` times the mean spacing: this removes the arbitrary diagonals that Qhull draws in
+Neighbours are the periodic Voronoi neighbours, each particle's cell built exactly by clipping
+with the bisectors of its nearest periodic images (a parallel Numba kernel,
+:mod:`openactive.analysis._voronoi`). A bond counts only if its Voronoi edge is longer than
+``min_edge`` times the mean distance sqrt(Lx Ly / N): this drops the zero-length edges of
 co-circular (degenerate) configurations such as a perfect square lattice, so neighbours and
-z_i are unique. For points in general position Delaunay and Voronoi neighbours coincide.
+z_i are unique. For points in general position these are the Delaunay neighbours (the tests
+compare with scipy's Qhull triangulation of a padded periodic copy).
 """
 
 from __future__ import annotations
@@ -19,82 +18,67 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
-from scipy.spatial import Delaunay
 
+from openactive.analysis._voronoi import MAX_BONDS, MAX_VERTICES, voronoi_bonds
 from openactive.analysis.structure import _box, _positions
+from openactive.crystal import mean_distance
 
 
 def voronoi_neighbors(
     positions: np.ndarray, box: tuple[float, float], *, min_edge: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Periodic Voronoi (Delaunay) neighbour pairs of one frame.
+    """Periodic Voronoi neighbour pairs of one frame.
 
     Args:
         positions: ``(N, 2) numpy.ndarray`` [length], wrapped or not; N >= 3.
         box: ``(Lx, Ly)`` [length].
-        min_edge: smallest dual Voronoi edge, relative to the mean spacing sqrt(Lx Ly / N),
-            for a Delaunay edge to count (default 1e-9: only exact degeneracies are dropped).
+        min_edge: smallest Voronoi edge, relative to the mean distance sqrt(Lx Ly / N)
+            (:func:`openactive.crystal.mean_distance`), for a bond to count (default 1e-9:
+            only exact degeneracies are dropped).
 
     Returns:
-        ``(i, j, d)``: directed bonds, each unordered pair listed once in each direction:
-        ``(B,)`` integer arrays of particle indices and ``(B, 2)`` bond vectors
+        ``(i, j, d)``: directed bonds sorted by ``(i, j)``, each unordered pair listed once in
+        each direction: ``(B,)`` integer arrays of particle indices and ``(B, 2)`` bond vectors
         ``r_j - r_i`` taken to the neighbouring image [length].
     """
+    count, _, j, dx, dy = _bonds(positions, box, min_edge, 6, keep_bonds=True)
+    n = count.size
+    rows = np.repeat(np.arange(n), count)
+    cols = np.arange(rows.size) - np.repeat(np.cumsum(count) - count, count)
+    jj = j[rows, cols]
+    d = np.column_stack([dx[rows, cols], dy[rows, cols]])
+    order = np.lexsort((d[:, 1], d[:, 0], jj, rows))
+    return rows[order], jj[order], d[order]
+
+
+def _bonds(positions, box, min_edge: float, k: int, keep_bonds: bool):
+    """The kernel's ``(count, psi_k, j, dx, dy)`` (see :mod:`openactive.analysis._voronoi`)."""
     pos = _positions(positions)
     if pos.ndim != 2:
         raise ValueError(f"voronoi_neighbors takes one frame (N, 2), got {pos.shape}")
     Lx, Ly = _box(box)
     n = pos.shape[0]
     if n < 3:
-        raise ValueError(f"a triangulation needs at least 3 particles, got {n}")
+        raise ValueError(f"a Voronoi tessellation needs at least 3 particles, got {n}")
+    if not (np.isfinite(min_edge) and min_edge >= 0):
+        raise ValueError(f"min_edge must be a finite number >= 0, got {min_edge!r}")
     L = np.array([Lx, Ly])
     wrapped = np.mod(pos, L)
-    spacing = float(np.sqrt(Lx * Ly / n))
-    pad = 3.0 * spacing
-    for _ in range(12):
-        points, origin = _padded(wrapped, L, pad)
-        tri = Delaunay(points)
-        simplices = tri.simplices
-        touches = (simplices < n).any(axis=1)
-        centre, radius = _circumcircles(points[simplices])
-        worst = float(np.nanmax(radius[touches], initial=0.0))
-        open_hull = bool(np.any((tri.neighbors == -1)[touches]))
-        if 2.0 * worst < pad and np.isfinite(worst) and not open_hull:
-            break
-        pad = max(2.0 * pad, 2.2 * worst) if np.isfinite(worst) else 2.0 * pad
-    else:  # pragma: no cover - would need a pathological configuration
+    x = np.ascontiguousarray(wrapped[:, 0])
+    y = np.ascontiguousarray(wrapped[:, 1])
+    tol = float(min_edge) * mean_distance((Lx, Ly), n)
+    count, psi, j, dx, dy, status = voronoi_bonds(x, y, Lx, Ly, tol, int(k), keep_bonds)
+    bad = np.flatnonzero(status)
+    if bad.size:
+        code = int(status[bad[0]])
+        why = {1: f"needs more than {MAX_VERTICES} vertices or {MAX_BONDS} bonds",
+               2: "is not closed by the periodic images",
+               3: "is undefined: the particle coincides with another (or an image)"}[code]
         raise RuntimeError(
-            f"periodic Delaunay triangulation did not converge (padding {pad:.3g} for box "
-            f"{Lx:.3g} x {Ly:.3g}); check the positions for overlaps or NaNs"
+            f"the Voronoi cell of particle {int(bad[0])} {why} ({bad.size} such cells); check "
+            "the positions for overlaps, NaNs or a box that does not hold them"
         )
-
-    # each Delaunay edge once: the edge opposite vertex k of triangle t, shared with
-    # neighbors[t, k]; keep it from the lower-numbered triangle (or a hull triangle)
-    nb = tri.neighbors
-    t_idx = np.repeat(np.arange(simplices.shape[0]), 3)
-    k_idx = np.tile(np.arange(3), simplices.shape[0])
-    other = nb[t_idx, k_idx]
-    once = (other == -1) | (t_idx < other)
-    t_idx, k_idx, other = t_idx[once], k_idx[once], other[once]
-    p = simplices[t_idx, (k_idx + 1) % 3]
-    q = simplices[t_idx, (k_idx + 2) % 3]
-    with np.errstate(invalid="ignore"):
-        length = np.where(
-            other >= 0,
-            np.hypot(*(centre[t_idx] - centre[np.maximum(other, 0)]).T),
-            np.inf,
-        )
-    keep = ((p < n) | (q < n)) & ~(length <= min_edge * spacing)
-    p, q = p[keep], q[keep]
-    # direct each kept edge away from its in-box end(s)
-    fwd = p < n
-    bwd = q < n
-    i = np.concatenate([p[fwd], q[bwd]])
-    far = np.concatenate([q[fwd], p[bwd]])
-    d = points[far] - points[i]
-    j = origin[far]
-    order = np.lexsort((j, i))
-    return i[order], j[order], d[order]
+    return count, psi, j, dx, dy
 
 
 def hexatic(
@@ -113,23 +97,16 @@ def hexatic(
         ``(N,)`` integer z_i (z_i != 6 marks disclinations).
 
     Example:
-        >>> from openactive.particles.initial import triangular_lattice
+        >>> from openactive.crystal import triangular_lattice
         >>> r, box = triangular_lattice(8, 8, 1.0)
         >>> psi, z = hexatic(r, box)
         >>> bool(np.allclose(psi, 1.0)), set(z.tolist())
         (True, {6})
     """
-    pos = _positions(positions)
-    n = pos.shape[0]
-    i, _, d = voronoi_neighbors(pos, box, min_edge=min_edge)
-    w = (d[:, 0] + 1j * d[:, 1]) / np.hypot(d[:, 0], d[:, 1])
-    w = w**k
-    z = np.bincount(i, minlength=n)
-    sums = np.bincount(i, weights=w.real, minlength=n) + 1j * np.bincount(
-        i, weights=w.imag, minlength=n
-    )
-    psi = np.where(z > 0, sums / np.maximum(z, 1), 0.0)
-    return psi, z
+    if isinstance(k, bool) or int(k) != k or k < 1:
+        raise ValueError(f"k must be an integer >= 1, got {k!r}")
+    count, psi, *_ = _bonds(positions, box, min_edge, int(k), keep_bonds=False)
+    return psi, count
 
 
 def translational(
@@ -180,37 +157,3 @@ def order_timeseries(
         ``(T,) numpy.ndarray``.
     """
     return np.array([global_order(hexatic(frame, box)[0]) for frame in trajectory])
-
-
-def _padded(wrapped: np.ndarray, L: np.ndarray, pad: float) -> tuple[np.ndarray, np.ndarray]:
-    """The particles plus every periodic image within ``pad`` of the box, and their origins."""
-    n = wrapped.shape[0]
-    kx = int(np.ceil(pad / L[0]))
-    ky = int(np.ceil(pad / L[1]))
-    points = [wrapped]
-    origin = [np.arange(n)]
-    for sx in range(-kx, kx + 1):
-        for sy in range(-ky, ky + 1):
-            if sx == 0 and sy == 0:
-                continue
-            image = wrapped + L * np.array([sx, sy])
-            inside = np.all((image >= -pad) & (image < L + pad), axis=1)
-            points.append(image[inside])
-            origin.append(np.flatnonzero(inside))
-    return np.concatenate(points), np.concatenate(origin)
-
-
-def _circumcircles(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Circumcentres ``(M, 2)`` and radii ``(M,)`` of triangles ``(M, 3, 2)`` (NaN if flat)."""
-    a = tri[:, 0]
-    b = tri[:, 1] - a
-    c = tri[:, 2] - a
-    b2 = np.sum(b * b, axis=1)
-    c2 = np.sum(c * c, axis=1)
-    det = 2.0 * (b[:, 0] * c[:, 1] - b[:, 1] * c[:, 0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ux = (c[:, 1] * b2 - b[:, 1] * c2) / det
-        uy = (b[:, 0] * c2 - c[:, 0] * b2) / det
-    ux = np.where(det != 0, ux, np.nan)
-    uy = np.where(det != 0, uy, np.nan)
-    return a + np.column_stack([ux, uy]), np.hypot(ux, uy)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import qhull_reference
 
 from openactive.analysis import (
     first_peak,
@@ -12,7 +13,7 @@ from openactive.analysis import (
     translational,
     voronoi_neighbors,
 )
-from openactive.particles.initial import triangular_lattice
+from openactive.crystal import triangular_lattice
 
 
 def square_lattice(n, a=1.0):
@@ -149,3 +150,40 @@ def test_against_freud():
     # freud stores positions in float32: |r| <= 8 carries ~5e-7 absolute error per bond
     # component, i.e. ~5e-7 in theta and 6x that in exp(6 i theta): 3e-5 is a safe bound
     np.testing.assert_allclose(hex_.particle_order, psi, atol=3e-5)
+
+
+def _bond_set(i, j, d):
+    return {(int(a), int(b), round(float(x), 8), round(float(y), 8))
+            for a, b, (x, y) in zip(i, j, d, strict=True)}
+
+
+@pytest.mark.parametrize("case", ["crystal", "perturbed", "liquid", "tiny", "unwrapped"])
+def test_voronoi_kernel_equals_the_qhull_triangulation(case):
+    """Same bonds and psi_6 as the periodic Delaunay triangulation of a padded copy."""
+    rng = np.random.default_rng(11)
+    r, box = triangular_lattice(14, 12, 1.1)
+    if case == "perturbed":
+        r = r + 0.08 * rng.standard_normal(r.shape)
+    elif case == "liquid":
+        r = rng.uniform(0, 1, (3000, 2)) * np.array([50.0, 37.0])
+        box = (50.0, 37.0)
+    elif case == "tiny":
+        r = rng.uniform(0, 1, (7, 2)) * np.array([2.0, 3.0])
+        box = (2.0, 3.0)
+    elif case == "unwrapped":
+        r = rng.uniform(-60, 90, (400, 2))
+        box = (11.0, 9.0)
+    psi, z = hexatic(r, box)
+    psi_ref, z_ref = qhull_reference.hexatic(r, box)
+    np.testing.assert_array_equal(z, z_ref)
+    np.testing.assert_allclose(psi, psi_ref, rtol=0, atol=1e-12)
+    assert _bond_set(*voronoi_neighbors(r, box)) == _bond_set(
+        *qhull_reference.voronoi_neighbors(r, box))
+
+
+def test_voronoi_kernel_reports_a_bad_configuration():
+    r = np.zeros((5, 2))  # coincident points: no cell is closed
+    with pytest.raises(RuntimeError, match="Voronoi cell"):
+        hexatic(r, (3.0, 3.0))
+    with pytest.raises(ValueError, match="k must be"):
+        hexatic(triangular_lattice(4, 4, 1.0)[0], (4.0, 4 * np.sqrt(3) / 2), k=0)
