@@ -1,5 +1,5 @@
 """Command line: ``openactive run [SCENE] [-o DIR]``, ``openactive resume DIR``,
-``openactive analyze DIR [--what ...]``."""
+``openactive analyze DIR [--what ...]``, ``openactive sweep SWEEP.toml -o DIR``."""
 
 from __future__ import annotations
 
@@ -77,6 +77,29 @@ def _analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from openactive.sweep import Sweep
+
+    sweep = Sweep(args.sweep_file, args.output, workers=args.workers, scheduler=args.scheduler,
+                  progress=not args.quiet)
+    if args.dry_run:
+        print(sweep.dry_run())
+        return 0
+    try:
+        result = sweep.run()
+    except KeyboardInterrupt:
+        print(f"\nopenactive: sweep interrupted; run the same command again to resume "
+              f"(finished runs are skipped): openactive sweep {args.sweep_file} -o "
+              f"{args.output}", file=sys.stderr)
+        return 130
+    for row in result.failed:
+        print(f"openactive: failed {row['name']}: {row.get('message')}", file=sys.stderr)
+    print(f"openactive: sweep done, {len(result.rows) - len(result.failed)} of "
+          f"{len(result.rows)} runs completed ({len(result.skipped)} already done); "
+          f"{args.output}/results.csv", file=sys.stderr)
+    return 0 if result.ok else 1
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="openactive", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -93,17 +116,38 @@ def parser() -> argparse.ArgumentParser:
     analyze.add_argument("directory")
     analyze.add_argument("--what", nargs="+", default=None, help="measurements (default: all)")
     analyze.add_argument("-q", "--quiet", action="store_true")
+    sweep = sub.add_parser("sweep", help="run a grid of scenes on Dask (this machine's cores "
+                           "or an existing cluster)")
+    sweep.add_argument("sweep_file", metavar="SWEEP.toml")
+    sweep.add_argument("-o", "--output", required=True, help="sweep directory (run "
+                       "directories, results.csv, means.csv, failed.json, figures)")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="worker processes of the "
+                       "local cluster (default: one per core)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="address of an "
+                       "existing Dask scheduler (run directories on a path its workers share)")
+    sweep.add_argument("--dry-run", action="store_true", help="list the points and their "
+                       "estimated cost; run nothing")
+    sweep.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    handlers = {"run": _run, "resume": _resume, "analyze": _analyze}
+    handlers = {"run": _run, "resume": _resume, "analyze": _analyze, "sweep": _sweep}
     try:
         return handlers[args.command](args)
     except (SceneError, SimulationError, ValueError) as exc:
         print(f"openactive: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a read-only directory, a full disk, a path that is a file ...
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"openactive: error: cannot access{where}: {exc.strerror or exc}",
+              file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\nopenactive: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

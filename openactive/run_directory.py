@@ -212,6 +212,9 @@ class RunDirectory:
                                       f"{_brief(steps)}; expected {_brief(want)} (frames "
                                       "missing or out of order)")
             expected = int(steps[-1]) + output_every
+            dcd = self.segment(TRAJECTORY, index)
+            if dcd.is_file():
+                _check_dcd(dcd, len(steps), n)
 
     def write_metadata(self, meta: dict) -> None:
         atomic_write_json(self.file(METADATA), meta)
@@ -233,6 +236,21 @@ def read_segment_header(path: Path) -> tuple[np.ndarray, tuple[int, ...]]:
     except Exception as exc:  # noqa: BLE001 - any failure to read is corruption
         raise SimulationError(f"segment {str(path)!r} is corrupt or unreadable "
                               f"({type(exc).__name__}: {exc})") from None
+
+
+def _check_dcd(path: Path, frames: int, n: int) -> None:
+    """A DCD segment must open and hold ``frames`` frames of ``n`` atoms."""
+    import mdtraj
+
+    try:
+        with mdtraj.formats.DCDTrajectoryFile(str(path), "r") as dcd:
+            xyz = dcd.read()[0]
+    except Exception as exc:  # noqa: BLE001 - any failure to read is corruption
+        raise SimulationError(f"segment {str(path)!r} is corrupt or truncated "
+                              f"({type(exc).__name__}: {exc})") from None
+    if xyz.shape[:2] != (frames, n):
+        raise SimulationError(f"segment {str(path)!r} holds {xyz.shape[0]} frames of "
+                              f"{xyz.shape[1]} atoms; its frames segment holds {frames} of {n}")
 
 
 def _brief(steps: np.ndarray) -> str:

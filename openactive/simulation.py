@@ -306,6 +306,9 @@ class Simulation:
         checked first (present, loadable, contiguous, of the right N); a bad one is named.
         """
         p = Path(path)
+        if not p.exists():
+            raise SimulationError(f"{str(p)!r} does not exist: give a run directory or a "
+                                  "checkpoint file")
         directory = RunDirectory(p) if p.is_dir() else None
         if directory is not None:
             directory.open_existing()

@@ -16,7 +16,8 @@ import numpy as np
 import openmm
 import scipy.optimize
 
-from openactive.errors import SimulationError
+from openactive import threads
+from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.particles import forces
 from openactive.particles.initial import (
@@ -24,7 +25,7 @@ from openactive.particles.initial import (
     random_positions,
     triangular_lattice,
 )
-from openactive.particles.system import DiskModel, build
+from openactive.particles.system import LZ, DiskModel, build
 from openactive.scene import Scene
 from openactive.units import strip
 
@@ -73,6 +74,11 @@ class ParticleEngine:
             zeta=scene.zeta, D_r=scene.D_r_value, dt=scene.dt, scheme=scene.integrator,
             route=self.route,
         )
+        reach = max(self.model.D, self.model.Dp)
+        if self.route == "kernel" and reach >= LZ / 2:
+            raise SceneError(
+                f"the interaction range max(D, D') = {reach:g} reaches half the kernel route's "
+                f"z box ({LZ / 2:.4g}); lower D or dprime_ratio, or use route = 'fused'")
         if max(self.model.D, self.model.Dp) * 2 > min(box):
             raise SimulationError(
                 f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
@@ -116,8 +122,12 @@ class ParticleEngine:
             raise SimulationError(f"OpenMM platform {name!r} is not available here{hint}; "
                                   f"available: {', '.join(have)}") from None
         properties = {}
-        if name == "CPU" and self.scene.threads is not None:
-            properties["Threads"] = str(self.scene.threads)
+        if name == "CPU":
+            properties["Threads"] = str(threads.current())
+        if name != "Reference":
+            # fixed-point force accumulation: the kernel route is then bit-reproducible run to
+            # run (the fused route is float64 and deterministic anyway)
+            properties["DeterministicForces"] = "true"
         if name in KERNEL_PLATFORMS and self.scene.precision is not None:
             properties["Precision"] = self.scene.precision
         return openmm.Context(self.system, self.integrator, platform, properties)
