@@ -1,0 +1,35 @@
+"""The closing figure of a run: S(q) on log-log axes with its q^2 guide and the fitted small-q
+power law (the fit itself comes from :func:`openactive.summary.small_q_slope`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from openactive.figures._common import save
+from openactive.figures.spectra import plot_structure_factor
+
+
+def plot_structure_factor_fit(q, S, fit: dict, path=None, label=None):
+    """S(q) (radially averaged) with ``~q^2`` / ``~q^0`` guides and the fitted ``A q^slope``
+    over the fit range, annotated with the slope and its error.
+
+    Args:
+        q: ``(K,)`` shell centres [1/length]; S: ``(K,)`` S(q).
+        fit: the dict of :func:`openactive.summary.small_q_slope` (``slope``,
+            ``slope_error``, ``amplitude``, ``q_range``).
+        path: PNG to write (atomically), default none.
+        label: legend label of the data.
+
+    Returns:
+        The Axes.
+    """
+    ax = plot_structure_factor(q, S, label=label)
+    lo, hi = fit["q_range"]
+    span = np.geomspace(lo, hi, 20)
+    ax.plot(span, fit["amplitude"] * span ** fit["slope"], color="C3", lw=2.0, alpha=0.8,
+            label=rf"fit $\propto q^{{{fit['slope']:.2f} \pm {fit['slope_error']:.2f}}}$")
+    ax.axvspan(lo, hi, color="C3", alpha=0.08, lw=0)
+    ax.legend(frameon=False, fontsize="small")
+    if path is not None:
+        save(ax.figure, path)
+    return ax

@@ -1,0 +1,182 @@
+"""What a finished run showed: the closing summary of ``openactive run`` / ``resume``.
+
+:func:`run_summary` reads a run directory and measures, over the steady window (the second half
+of the frames, at most ``max_frames`` of them):
+
+- Psi_6 and Psi_q0 (SPEC §4), q0 the Bragg peak of the averaged S(q);
+- <u^2>, the mean square displacement from the reference lattice (centre-of-mass drift removed);
+- the small-q slope of S(q): a least-squares line through ``log S`` against ``log q`` over the
+  ``n_shells`` smallest non-empty shells of the radial average (shell width ``dq``), with the
+  standard error of the slope from the residuals. Pair-wise (pABP, jtVM) forcing predicts
+  S ~ q^2 (hyperuniform), particle-wise (ABP, SPVM) S(0) > 0 (slope 0), SPEC §3.
+
+It writes ``DIR/snapshot.png`` (arg psi_6, arg psi_q0, z_i; tissues as polygons with the
+edges new since the previous frame, the T1 sites, in red) and ``DIR/structure_factor.png``
+(S(q) with its q^2 guide and the fit), and :func:`format_summary` gives the lines to print.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from openactive.analysis import (
+    displacements,
+    first_peak,
+    global_order,
+    hexatic,
+    mean_u2,
+    radial_average,
+    structure_factor,
+    translational,
+)
+from openactive.writers.gsd import cell_edges
+
+
+def small_q_slope(q: np.ndarray, S: np.ndarray, n_shells: int = 10) -> dict:
+    """Power law ``S = A q^slope`` fitted to the smallest-q shells of a radial average.
+
+    Args:
+        q: ``(K,)`` shell centres [1/length], ascending (as :func:`radial_average` gives).
+        S: ``(K,)`` S(q) of the shells.
+        n_shells: how many of the smallest shells with ``q > 0`` and ``S > 0`` to fit, >= 3.
+
+    Returns:
+        ``{"slope", "slope_error", "amplitude", "q_range": [q_min, q_max], "n_shells"}``: the
+        least-squares slope of ``log S`` against ``log q``, its standard error
+        ``sqrt(sum r^2 / (n - 2) / sum (x - xbar)^2)``, ``A`` [length^slope], and the range.
+    """
+    if isinstance(n_shells, bool) or int(n_shells) != n_shells or n_shells < 3:
+        raise ValueError(f"n_shells must be an integer >= 3, got {n_shells!r}")
+    q = np.asarray(q, dtype=np.float64)
+    S = np.asarray(S, dtype=np.float64)
+    if q.shape != S.shape or q.ndim != 1:
+        raise ValueError(f"q and S must be matching 1D arrays, got {q.shape} and {S.shape}")
+    ok = np.flatnonzero((q > 0) & (S > 0) & np.isfinite(S))
+    pick = ok[np.argsort(q[ok], kind="stable")][: int(n_shells)]
+    if pick.size < 3:
+        raise ValueError(f"the small-q fit needs 3 shells with q > 0 and S > 0, got {pick.size}")
+    x, y = np.log(q[pick]), np.log(S[pick])
+    xm = x - x.mean()
+    slope = float(np.sum(xm * (y - y.mean())) / np.sum(xm * xm))
+    intercept = float(y.mean() - slope * x.mean())
+    resid = y - intercept - slope * x
+    error = float(np.sqrt(np.sum(resid**2) / max(pick.size - 2, 1) / np.sum(xm * xm)))
+    return {"slope": slope, "slope_error": error, "amplitude": float(np.exp(intercept)),
+            "q_range": [float(q[pick].min()), float(q[pick].max())],
+            "n_shells": int(pick.size)}
+
+
+def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells: int = 10,
+                dq: float = 0.01, figures: bool = True) -> dict:
+    """Measure what the run in ``directory`` showed, and draw it (see the module doc).
+
+    Args:
+        directory: a run directory (any model).
+        max_frames: most frames of the steady window to average, default 20.
+        n_shells: shells of the small-q fit, default 10.
+        dq: shell width of the radial average [1/length], default 0.01 (SPEC §4).
+        figures: write ``snapshot.png`` and ``structure_factor.png``, default True.
+
+    Returns:
+        A dict: ``model``, ``N``, ``time``, ``frames`` (indices averaged), ``Psi_6``,
+        ``Psi_q0``, ``q0``, ``u2`` [length^2], ``S_small_q`` (the fit of
+        :func:`small_q_slope`), ``files``.
+    """
+    from openactive.trajectory.reader import Trajectory
+
+    directory = Path(directory)
+    traj = Trajectory.open(directory)
+    pos, box = np.asarray(traj.positions, dtype=np.float64), traj.box
+    n_frames, n = pos.shape[:2]
+    window = np.arange(n_frames // 2, n_frames) if n_frames > 1 else np.arange(1)
+    frames = window[np.unique(np.round(np.linspace(0, window.size - 1,
+                                                   min(max_frames, window.size))).astype(int))]
+    spacing = float(np.sqrt(2.0 * box[0] * box[1] / (np.sqrt(3.0) * n)))
+    q_bragg = 4.0 * np.pi / (np.sqrt(3.0) * spacing)
+    q, S = structure_factor(pos[frames], box, q_max=1.25 * q_bragg)
+    q0 = first_peak(q, S)
+    q_rad, S_rad = radial_average(q, S, dq)
+    fit = small_q_slope(q_rad, S_rad, n_shells)
+    psi6_t, psiq_t = [], []
+    for t in frames:
+        psi6, z = hexatic(pos[t], box)
+        psi_q0 = translational(pos[t], q0)
+        psi6_t.append(global_order(psi6))
+        psiq_t.append(global_order(psi_q0))
+    u2 = mean_u2(displacements(pos[frames], traj.reference)) \
+        if traj.reference.shape == pos.shape[1:] else None
+    out = {
+        "directory": str(directory),
+        "model": traj.model,
+        "N": int(n),
+        "time": float(traj.times[-1]),
+        "frames": frames.tolist(),
+        "n_frames": int(n_frames),
+        "Psi_6": float(np.mean(psi6_t)),
+        "Psi_q0": float(np.mean(psiq_t)),
+        "q0": q0.tolist(),
+        "u2": None if u2 is None else float(u2),
+        "S_small_q": fit,
+        "files": [],
+    }
+    if figures:
+        from openactive.figures.snapshots import plot_snapshots
+        from openactive.figures.summary import plot_structure_factor_fit
+
+        last = int(frames[-1])
+        tissue, t1, diameter = None, None, None
+        if traj.vertices is not None and traj.cells is not None:
+            cells = traj.cells[last]
+            tissue = (traj.vertices[last], cells)
+            z = (cells >= 0).sum(axis=1)  # a cell's neighbours = its sides (3-fold vertices)
+            if last > 0:
+                t1 = new_edges(traj.cells[last - 1], cells)
+        elif traj.model in ("abp", "pabp"):
+            diameter = traj.scene.get("D")
+        snap = directory / "snapshot.png"
+        plot_snapshots(pos[last], box, psi6, psi_q0, z, path=snap, D=diameter, tissue=tissue,
+                       t1_edges=t1)
+        sq = directory / "structure_factor.png"
+        plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None)
+        out["files"] = [str(snap), str(sq)]
+    return out
+
+
+def new_edges(previous_cells: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """The edges ``(E, 2)`` of ``cells`` that ``previous_cells`` did not have: the T1 sites
+    between two frames (vertex models)."""
+    before = {tuple(e) for e in cell_edges(previous_cells).tolist()}
+    now = cell_edges(cells)
+    keep = [k for k, e in enumerate(now.tolist()) if tuple(e) not in before]
+    return now[keep].astype(np.int64)
+
+
+def format_summary(summary: dict) -> str:
+    """The lines ``openactive run`` prints at the end, from :func:`run_summary`'s dict."""
+    fit = summary["S_small_q"]
+    slope, err = fit["slope"], fit["slope_error"]
+    lo, hi = fit["q_range"]
+    if slope - 2.0 * err > 1.0:
+        verdict = "S(q) -> 0 as q -> 0: hyperuniform (pair-wise forcing predicts S ~ q^2)"
+    elif abs(slope) < 2.0 * err + 0.5:
+        verdict = "S(q) flat as q -> 0: not hyperuniform (particle-wise forcing: S(0) > 0)"
+    else:
+        verdict = "between flat (S(0) > 0) and hyperuniform (S ~ q^2)"
+    frames = summary["frames"]
+    u2 = "n/a" if summary["u2"] is None else f"{summary['u2']:.4g}"
+    lines = [
+        f"openactive: {summary['model']} N = {summary['N']}, t = {summary['time']:.6g}; "
+        f"averages over {len(frames)} frames ({frames[0]}..{frames[-1]} of "
+        f"{summary['n_frames']})",
+        f"  Psi_6 = {summary['Psi_6']:.3f}   Psi_q0 = {summary['Psi_q0']:.3f}   "
+        f"<u^2> = {u2}",
+        f"  small-q S(q) ~ q^({slope:.2f} +/- {err:.2f}) over q in [{lo:.3g}, {hi:.3g}] "
+        f"({fit['n_shells']} shells)",
+        f"  {verdict}",
+    ]
+    if summary.get("files"):
+        lines.append("  figures: " + ", ".join(summary["files"]))
+    return "\n".join(lines)
