@@ -41,37 +41,21 @@ def _finish(sim, out: Path, args: argparse.Namespace) -> int:
         print(f"\nopenactive: interrupted at step {sim.engine.step_count}; a checkpoint was "
               f"written. Continue with: openactive resume {out}", file=sys.stderr)
         return 130
-    if not args.no_snapshot:
-        png = write_snapshot(out)
-        print(f"openactive: snapshot {png}", file=sys.stderr)
+    finally:
+        sim.close()
     print(f"openactive: done, {sim.engine.step_count} steps; outputs in {out}/", file=sys.stderr)
+    if not args.no_snapshot:
+        from openactive.summary import format_summary, run_summary
+
+        print(format_summary(run_summary(out)))
     return 0
 
 
-def write_snapshot(directory: Path) -> Path:
-    """``DIR/snapshot.png``: the last frame coloured by arg psi_6, arg psi_q0 and z_i."""
-    import numpy as np
-
-    from openactive.analysis import first_peak, hexatic, structure_factor, translational
-    from openactive.figures.snapshots import plot_snapshots
-    from openactive.trajectory.reader import Trajectory
-
-    traj = Trajectory.open(directory)
-    pos, box = traj.positions[-1], traj.box
-    spacing = float(np.sqrt(2.0 * box[0] * box[1] / (np.sqrt(3.0) * pos.shape[0])))
-    psi6, z = hexatic(pos, box)
-    q, S = structure_factor(pos, box, q_max=1.5 * 4.0 * np.pi / (np.sqrt(3.0) * spacing))
-    psi_q0 = translational(pos, first_peak(q, S), 0)
-    diameter = traj.scene.get("D") if traj.model in ("abp", "pabp") else None
-    path = Path(directory) / "snapshot.png"
-    plot_snapshots(pos, box, psi6, psi_q0, z, path=path, D=diameter)
-    return path
-
-
 def _analyze(args: argparse.Namespace) -> int:
-    from openactive.analysis.pipeline import analyze_run
+    from openactive.pipeline import analyze_run
 
-    summary = analyze_run(args.directory, what=args.what, progress=not args.quiet)
+    summary = analyze_run(args.directory, what=args.what, progress=not args.quiet,
+                          q_max=args.q_max)
     for key, value in summary.items():
         print(f"{key}: {value}")
     return 0
@@ -111,10 +95,14 @@ def parser() -> argparse.ArgumentParser:
     resume.add_argument("directory")
     for s in (run, resume):
         s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-        s.add_argument("--no-snapshot", action="store_true", help="skip the PNG snapshot")
+        s.add_argument("--no-snapshot", action="store_true", help="skip the closing summary "
+                       "and its figures (snapshot.png, structure_factor.png)")
     analyze = sub.add_parser("analyze", help="measure S(q), order, correlations, MSD of a run")
     analyze.add_argument("directory")
     analyze.add_argument("--what", nargs="+", default=None, help="measurements (default: all)")
+    analyze.add_argument("--q-max", type=float, default=None, metavar="Q",
+                         help="largest |q| of S(q) [1/length] (default: 1.25 times the first "
+                         "Bragg peak 4 pi / (sqrt(3) a) of the run's reference lattice)")
     analyze.add_argument("-q", "--quiet", action="store_true")
     sweep = sub.add_parser("sweep", help="run a grid of scenes on Dask (this machine's cores "
                            "or an existing cluster)")

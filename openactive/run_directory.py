@@ -12,7 +12,8 @@ Layout of ``DIR`` (every file written atomically, see :mod:`openactive.atomic`):
     DIR/checkpoint.npz        the last good checkpoint (scene, exact engine state, segments)
     DIR/frames/NNNNNN.npz     float64 frames, one segment per checkpoint interval
     DIR/trajectory/NNNNNN.dcd the same positions for mdtraj / VMD, with DIR/topology.pdb
-    DIR/trajectory.gsd        HOOMD GSD trajectory (OVITO, freud)
+    DIR/trajectory.gsd        HOOMD GSD trajectory (OVITO, freud), with
+    DIR/trajectory.gsd.json   its committed frame count and size per segment (for resume)
     DIR/snapshot.png, DIR/analysis/   figures and measurements made after the run
 
 Segments are numbered from 0; the checkpoint records how many are committed, and resuming
@@ -45,12 +46,14 @@ FRAMES = "frames"
 TRAJECTORY = "trajectory"
 TOPOLOGY = "topology.pdb"
 GSD = "trajectory.gsd"
+GSD_INDEX = "trajectory.gsd.json"
 SNAPSHOT = "snapshot.png"
 ANALYSIS = "analysis"
 
 #: The files a run writes at its top level (a fresh run refuses to overwrite any of them
 #: when the directory is not already one of ours).
-OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, SNAPSHOT)
+OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, GSD_INDEX, SNAPSHOT,
+             "structure_factor.png")
 #: Segment folders and the suffix of their files.
 SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")

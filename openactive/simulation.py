@@ -56,6 +56,24 @@ def make_engine(scene: Scene) -> Engine:
         raise SceneError(f"scene rejected by the {scene.model} engine: {exc}") from exc
 
 
+def check_time_step(scene: Scene) -> None:
+    """Refuse a dt at or above the linear stability bound of the explicit integrators,
+    2 zeta / lambda_max of the Hessian at the initial lattice or tiling
+    (:func:`openactive.stability.max_stable_dt`), unless ``allow_unstable_dt = true``."""
+    if scene.allow_unstable_dt:
+        return
+    from openactive.stability import scene_max_stable_dt
+
+    dt_max = scene_max_stable_dt(scene)
+    if scene.dt >= dt_max:
+        raise SceneError(
+            f"scene key 'dt' = {scene.dt} is at or above the linear stability bound dt_max = "
+            f"{dt_max:.4g} of the explicit integrators (2 zeta / lambda_max of the Hessian at "
+            f"the initial {'tiling' if 's0' in scene.keys() else 'lattice'}): the run would "
+            f"blow up. Use dt <= {0.5 * dt_max:.3g} (see docs/stability.md for the error at "
+            "each dt), or set allow_unstable_dt = true to run it anyway")
+
+
 def _threads(scene: Scene) -> int | None:
     """Apply the scene's ``threads`` to every thread pool (``openactive.threads``)."""
     try:
@@ -99,6 +117,7 @@ class Simulation:
             raise TypeError(f"scene must be an openactive.Scene, got {type(scene).__name__}")
         self.scene = scene
         self.progress = progress
+        check_time_step(scene)
         self.threads = _threads(scene)
         self.engine = make_engine(scene)
         self.directory: RunDirectory | None = None
@@ -157,12 +176,12 @@ class Simulation:
             raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
         end = self.engine.step_count + int(steps)
         if self.directory is not None:
-            self.directory.lock()
+            self.directory.lock()  # before the try: a refused lock writes nothing
         bar = self._progress_bar(int(steps))
-        last = self._check(None)
         t0 = time.perf_counter()
         status = "completed"
         try:
+            last = self._check(None)
             with self._deferred_interrupt():
                 while self.engine.step_count < end:
                     now = self.engine.step_count
@@ -326,7 +345,8 @@ class Simulation:
             sim.engine.restore(state)
             sim._segments = segments
             if directory is not None:
-                directory.validate_segments(segments, scene.n, scene.output_every)
+                if "npz" in scene.formats:
+                    directory.validate_segments(segments, scene.n, scene.output_every)
                 sim._open(directory, fresh=False)
         except BaseException:
             if directory is not None:
@@ -432,7 +452,8 @@ def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation) -> 
     except ImportError:
         return None
     return GSDWriter(directory, trigger, scene=sim.scene.resolved(),
-                     reference=sim.engine.reference())
+                     reference=sim.engine.reference(),
+                     conventions={**sim.scene.conventions(), **sim.engine.metadata()})
 
 
 def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) -> None:

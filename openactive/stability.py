@@ -139,13 +139,12 @@ def max_stable_dt(model: str, *, integrator: str = "euler", n_x: int | None = No
 
 
 def scene_max_stable_dt(scene: Any) -> float:
-    """:func:`max_stable_dt` of an :class:`openactive.Scene` (read by attribute name)."""
-    return max_stable_dt(scene.model, integrator=scene.integrator, n_x=scene.n_x, n_y=scene.n_y,
-                         phi=scene.phi, D=scene.D, k=scene.k, zeta=scene.zeta,
-                         pair_energy=scene.pair_energy, s0=scene.s0, A0=scene.A0)
-
-
-# --------------------------------------------------------------------- time-step error
+    """:func:`max_stable_dt` of an :class:`openactive.Scene` (the keys its model has)."""
+    names = ("phi", "D", "k", "zeta", "pair_energy", "s0", "A0")
+    keys = set(scene.keys())
+    kw = {name: getattr(scene, name) for name in names if name in keys}
+    integrator = scene.integrator if "integrator" in keys else "euler"
+    return max_stable_dt(scene.model, integrator=integrator, n_x=scene.n_x, n_y=scene.n_y, **kw)
 
 
 def _scheme(scheme: str) -> None:

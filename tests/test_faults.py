@@ -317,3 +317,34 @@ def test_same_seed_is_bit_identical_where_documented(keys) -> None:
         sim.run(200)
         runs.append(sim.state().positions)
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+# ------------------------------------------------------------------ guards (issue 10.3)
+@pytest.mark.parametrize("model", ["pabp", "abp", "jtvm", "spvm"])
+def test_a_dt_above_the_stability_bound_is_refused_before_any_work(model, tmp_path) -> None:
+    from openactive.stability import max_stable_dt
+
+    dt_max = max_stable_dt(model, n_x=8, n_y=8)
+    scene = openactive.Scene(model=model, n_x=8, n_y=8, dt=1.05 * dt_max, steps=100)
+    with pytest.raises(SceneError, match=r"'dt' = .* linear stability bound dt_max = "):
+        openactive.Simulation(scene, output=tmp_path / "r")
+    assert not (tmp_path / "r").exists()
+    sim = openactive.Simulation(scene.replace(allow_unstable_dt=True))  # explicit override
+    assert sim.scene.allow_unstable_dt
+    openactive.Simulation(scene.replace(dt=0.95 * dt_max))  # below the bound: accepted
+
+
+def test_a_nan_during_the_run_stops_it_with_the_cause_and_keeps_the_checkpoint(tmp_path):
+    sim = openactive.Simulation(_small(), output=tmp_path / "r")
+    sim.run(100)
+    pos = sim.state().positions
+    pos[3] = [np.inf, 0.0]
+    sim.engine._claim()  # write straight into the Context, as a numerical blow-up would
+    xyz = np.zeros((64, 3))
+    xyz[:, :2], xyz[:, 2] = pos, sim.state().angles
+    xyz[3] = [np.nan, 0.0, 0.0]
+    sim.engine.context.setPositions(xyz)
+    with pytest.raises(SimulationError, match="non-finite|not finite|NaN"):
+        sim.run(100)
+    good = openactive.Simulation.resume(tmp_path / "r")
+    assert good.state().step_count == 100 and np.all(np.isfinite(good.state().positions))

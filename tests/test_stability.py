@@ -133,4 +133,4 @@ def test_bound_predicts_the_failure_of_short_runs(model, f, n, scheme):
                             threads=1, output_every=50, checkpoint_every=50)
     stable = _late_u2(base.replace(dt=0.9 * dt_max), 2000)
     assert math.isfinite(stable)
-    assert _late_u2(base.replace(dt=1.1 * dt_max), 2000) > 5 * stable
+    assert _late_u2(base.replace(dt=1.1 * dt_max, allow_unstable_dt=True), 2000) > 5 * stable

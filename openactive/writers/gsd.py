@@ -38,11 +38,10 @@ import numpy as np
 from openactive.atomic import atomic_path, atomic_write_json
 from openactive.errors import SimulationError
 from openactive.frame import Frame
+from openactive.run_directory import GSD as GSD_NAME
+from openactive.run_directory import GSD_INDEX as COMMITS_NAME  # committed segments
 from openactive.trigger import Trigger
 
-GSD_NAME = "trajectory.gsd"
-#: The writer's record of committed segments, beside the GSD file.
-COMMITS_NAME = "trajectory.gsd.json"
 #: HOOMD schema version written (float32 data: schema 1.x, as HOOMD-blue 4 writes).
 SCHEMA_VERSION = (1, 4)
 #: Diameters [length] drawn for the vertices and the cell centroids of a tissue.

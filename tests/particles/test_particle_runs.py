@@ -109,7 +109,8 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch):
 
 
 def test_blow_up_stops_with_message_and_keeps_last_checkpoint(tmp_path):
-    scene = small(dt=5.0, f=1.0, steps=100, output_every=1, checkpoint_every=1)
+    scene = small(dt=5.0, f=1.0, steps=100, output_every=1, checkpoint_every=1,
+                  allow_unstable_dt=True)
     sim = openactive.Simulation(scene, output=tmp_path / "r")
     with pytest.raises(SimulationError, match="blow-up"):
         sim.run()
