@@ -1,15 +1,21 @@
 """Particle-steps/s of ABP and pABP on the OpenMM CPU platform, each next to OpenMM's own
-``BrownianIntegrator`` with the same harmonic repulsion and no active force, in the same process.
+``BrownianIntegrator`` with the same harmonic repulsion and no active force, in the same process,
+and next to LAMMPS's ABP (``benchmarks/lammps_abp.py``) on the same machine, N, dt and phi when
+``lammps`` is installed (``pip install 'openactive[peers]'``; else that column is skipped).
 
-The figure of merit is the ratio ours / baseline (median over interleaved repeats), which
-survives a noisy machine; absolute rates are quoted for this machine and this run only.
+The figures of merit are the ratios ours / baseline and ours / LAMMPS (medians over interleaved
+repeats), which survive a noisy machine; absolute rates are quoted for this machine and run only.
+LAMMPS runs with 2 MPI ranks or with 1 rank x 2 OpenMP threads, whichever is faster at that N
+(measured first, printed in the table).
 
-    python benchmarks/particles.py [--sizes 4096 16384 65536] [--repeats 5] [--threads 2]
+    python benchmarks/particles.py [--sizes 1024 4096 16384 65536] [--repeats 5] [--threads 2]
+        [--routes fused kernel] [--no-lammps]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -18,6 +24,7 @@ from pathlib import Path
 import openmm
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import lammps_abp  # noqa: E402
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
@@ -53,14 +60,36 @@ def rate(step, n_particles: int, steps: int) -> float:
     return n_particles * steps / (time.perf_counter() - t0)
 
 
+def lammps_rate(sim: openactive.Simulation, steps: int, ranks: int, threads: int) -> float:
+    """LAMMPS's ABP particle-steps/s from this simulation's state (same N, box, dt, f, D_r)."""
+    scene, state = sim.scene, sim.state()
+    return lammps_abp.run(state.positions, state.angles, state.box,
+                          f=scene.force_prefactor * scene.f, D_r=scene.D_r_value, dt=scene.dt,
+                          steps=steps, seed=scene.seed + 1, ranks=ranks, threads=threads,
+                          D=scene.D, k=scene.k, pair_energy=scene.pair_energy,
+                          zeta=scene.zeta).rate
+
+
+def fastest_lammps(sim: openactive.Simulation, steps: int, cores: int) -> tuple[int, int]:
+    """(ranks, threads) of the faster LAMMPS set-up on ``cores`` cores: MPI or OpenMP."""
+    modes = [(cores, 1), (1, cores)]
+    best = {m: max(lammps_rate(sim, steps, *m) for _ in range(2)) for m in modes}
+    return max(modes, key=best.get)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--sizes", type=int, nargs="+", default=[4096, 16384, 65536])
+    p.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384, 65536])
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--routes", nargs="+", default=["fused", "kernel"])
     p.add_argument("--platform", default="CPU", help="OpenMM platform (CPU, CUDA, OpenCL)")
+    p.add_argument("--no-lammps", action="store_true", help="skip the LAMMPS column")
     args = p.parse_args()
+    use_lammps = not args.no_lammps and args.platform == "CPU" and lammps_abp.available()
+    lammps_note = (f"LAMMPS {lammps_abp.version()} (PyPI `lammps`)" if use_lammps else
+                   "LAMMPS column skipped: `lammps` is not installed (`pip install "
+                   "'openactive[peers]'`)" if not args.no_lammps else "LAMMPS column skipped")
     have = {openmm.Platform.getPlatform(i).getName()
             for i in range(openmm.Platform.getNumPlatforms())}
     if args.platform not in have:
@@ -68,9 +97,11 @@ def main() -> None:
               "nothing to measure")
         return
     rows = []
+    load0 = os.getloadavg()[0]
     for n in args.sizes:
         side = int(round(n**0.5))
         steps = max(10, int(2e6 // n))
+        lammps_mode = None
         for model in ("abp", "pabp"):
             for route in args.routes:
                 threads = args.threads if args.platform == "CPU" else None
@@ -81,39 +112,61 @@ def main() -> None:
                 ctx, base = baseline_context(sim, args.threads, args.platform)
                 sim.engine.step(steps // 5 + 1)  # warm up: JIT, neighbour lists
                 base.step(steps // 5 + 1)
-                ours, theirs, ratios = [], [], []
-                for _ in range(args.repeats):  # interleaved, so drifts in load hit both
+                if use_lammps and lammps_mode is None:
+                    lammps_mode = fastest_lammps(sim, steps, args.threads)
+                ours, theirs, ratios, peer, peer_ratios = [], [], [], [], []
+                for _ in range(args.repeats):  # interleaved, so drifts in load hit all
                     a = rate(sim.engine.step, n, steps)
                     b = rate(base.step, n, steps)
                     ours.append(a)
                     theirs.append(b)
                     ratios.append(a / b)
+                    if use_lammps:
+                        c = lammps_rate(sim, steps, *lammps_mode)
+                        peer.append(c)
+                        peer_ratios.append(a / c)
                 target = 0.6 if model == "abp" else 0.3
                 row = (n, model, route, statistics.median(ours), statistics.median(theirs),
-                       statistics.median(ratios), target)
+                       statistics.median(ratios), target,
+                       statistics.median(peer) if peer else None,
+                       statistics.median(peer_ratios) if peer else None, lammps_mode)
                 rows.append(row)
+                vs = (f"  LAMMPS ABP {row[7]:.3e} ({lammps_mode[0]} ranks x {lammps_mode[1]} "
+                      f"threads), ours/LAMMPS {row[8]:.3f}" if peer else "")
                 print(f"N={n:6d} {model:5s} {route:6s} ours {row[3]:.3e} baseline {row[4]:.3e} "
-                      f"particle-steps/s  ratio {row[5]:.3f} (target >= {target})", flush=True)
+                      f"particle-steps/s  ratio {row[5]:.3f} (target >= {target}){vs}",
+                      flush=True)
                 del ctx, base, sim
     lines = [
         f"## Particles: ABP / pABP vs OpenMM BrownianIntegrator ({args.platform} platform)",
         "",
         f"`python benchmarks/particles.py --platform {args.platform}` on {machine()}, "
         f"{args.threads} threads, "
-        f"median of {args.repeats} interleaved repeats. Baseline: OpenMM `BrownianIntegrator` "
-        "(T = 0) with the same harmonic repulsion, no active force, same process.",
+        f"median of {args.repeats} interleaved repeats; 1-min load average {load0:.1f} at the "
+        f"start, {os.getloadavg()[0]:.1f} at the end (the machine was shared). Baseline: OpenMM "
+        "`BrownianIntegrator` (T = 0) with the same harmonic repulsion, no active force, same "
+        f"process. Peer: {lammps_note}, ABP (`brownian/sphere` + `propel/self` + "
+        "`harmonic/cut`, skin 0.3) from the same lattice and angles, same N, dt = 0.01, f = 0.1, "
+        "its own `Loop time`, run between our repeats.",
         "",
         "| N | model | route | ours [particle-steps/s] | baseline [particle-steps/s] | "
-        "ratio | target |",
-        "|---:|---|---|---:|---:|---:|---:|",
+        "ratio | target | LAMMPS ABP [particle-steps/s] | LAMMPS as | ours / LAMMPS ABP | "
+        "target |",
+        "|---:|---|---|---:|---:|---:|---|---:|---|---:|---|",
     ]
-    for n, model, route, a, b, r, t in rows:
-        default = "fused" if args.platform in ("CPU", "Reference") else "kernel"
+    default = "fused" if args.platform in ("CPU", "Reference") else "kernel"
+    for n, model, route, a, b, r, t, c, rc, mode in rows:
         if route == default:  # the route `route = "auto"` picks: the targets apply to it
             verdict = f">= {t} ({'met' if r >= t else 'missed'})"
         else:
             verdict = "not this platform's default route; for reference"
-        lines.append(f"| {n} | {model} | {route} | {a:.3e} | {b:.3e} | {r:.3f} | {verdict} |")
+        peer = (f"{c:.3e} | {mode[0]} ranks x {mode[1]} threads | {rc:.3f}" if c is not None
+                else "– | – | –")
+        pt = 0.6 if model == "abp" else 0.5
+        peer_target = (f">= {pt} ({'met' if rc >= pt else 'missed'})"
+                       if c is not None and n == 16384 and route == default else "")
+        lines.append(f"| {n} | {model} | {route} | {a:.3e} | {b:.3e} | {r:.3f} | {verdict} | "
+                     f"{peer} | {peer_target} |")
     lines += ["", "`fused` (the default on CPU/Reference): one float64 Numba pass behind a "
               "`PythonForce`. `kernel` (the default on CUDA/OpenCL): OpenMM's own kernels only; "
               "on the CPU it pays for vector functions and, for pABP, two extra force "

@@ -1,0 +1,238 @@
+"""Where a step of the fused disk route goes (issue 13.1), at N = 4096, 16384, 65536.
+
+For ABP and pABP from the lattice (f = 0.1, dt = 0.01), each part timed on its own in one
+process, median of interleaved repeats [ms per step]:
+
+* **step**: ``engine.step`` — everything (OpenMM's CustomIntegrator + the PythonForce callback);
+* **force pass**: ``FusedDiskForce`` on the current state, split into *prepare* (wrap, cos/sin,
+  cells), *list check* (largest displacement since the build), *pairs* (the Verlet-row sums)
+  and *rebuild* (one list build, times the measured builds per step);
+* **transfer**: the callback fetching the positions from OpenMM's State (a PythonForce that
+  fetches them and returns cached zeros, minus one that returns cached zeros only);
+* **OpenMM floor**: the same CustomIntegrator program with a zero-cost PythonForce (returns
+  cached zeros), and the program with no force at all — the part no force pass can remove;
+* **output**: ``Simulation(scene, output=DIR).run`` with frames every 100 steps and a checkpoint
+  every 1000, minus the bare steps, per step;
+* **before**: with ``--before COMMIT``, that commit's ``FusedDiskForce`` on the same state,
+  interleaved with today's, for the speed-up of the force pass.
+
+    nice -n 10 python benchmarks/profile_particles.py [--sizes 4096 16384 65536] [--threads 2]
+        [--before 53779a9~1]
+
+Writes the ``particles-profile`` section of RESULTS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import openmm
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _results import machine, write_section  # noqa: E402
+
+import openactive  # noqa: E402
+from openactive.particles import _neighbors, forces  # noqa: E402
+from openactive.particles.system import build  # noqa: E402
+from openactive.units import strip  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class ZeroForce:
+    """A PythonForce computation of zero cost: cached zeros (and optionally the positions)."""
+
+    def __init__(self, n: int, fetch: bool) -> None:
+        self.zeros, self.fetch = np.zeros((n, 3)), fetch
+
+    def __call__(self, state: openmm.State) -> tuple[float, np.ndarray]:
+        if self.fetch:
+            strip(state.getPositions(asNumpy=True))
+        return 0.0, self.zeros
+
+
+def floor_context(engine, computation, threads: int) -> openmm.CustomIntegrator:
+    """The engine's own System and program with its PythonForce swapped for ``computation``
+    (None: no force at all), in a fresh CPU Context at the engine's positions."""
+    system, integrator, _ = build(engine.model)
+    for i in reversed(range(system.getNumForces())):
+        system.removeForce(i)
+    if computation is not None:
+        force = openmm.PythonForce(computation)
+        force.setUsesPeriodicBoundaryConditions(True)
+        system.addForce(force)
+    integrator.setRandomNumberSeed(7)
+    context = openmm.Context(system, integrator, openmm.Platform.getPlatformByName("CPU"),
+                             {"Threads": str(threads)})
+    context.setPositions(engine._xyz())
+    integrator.set_masks(engine.n)
+    integrator._context = context  # keep it alive with the integrator
+    return integrator
+
+
+def before_force(commit: str, fused: forces.FusedDiskForce):
+    """``commit``'s FusedDiskForce with ``fused``'s parameters (its module loaded from git)."""
+    source = subprocess.run(["git", "show", f"{commit}:openactive/particles/forces.py"],
+                            cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    path = Path(tempfile.mkdtemp(prefix="openactive-before-")) / "forces_before.py"
+    path.write_text(source)  # a real file, so that Numba can cache its functions
+    spec = importlib.util.spec_from_file_location("forces_before", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.FusedDiskForce(fused.D, fused.k, fused.pair_energy, fused.f_self,
+                                 fused.f_pair, fused.Dp, *fused.box)
+
+
+def per_call(fn, calls: int) -> float:
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        fn()
+    return (time.perf_counter() - t0) / calls * 1e3
+
+
+def profile(n_side: int, model: str, threads: int, repeats: int, before: str | None) -> dict:
+    n = n_side * n_side
+    steps = max(20, int(1.5e6 // n))
+    scene = openactive.Scene(model=model, n_x=n_side, n_y=n_side, f=0.1, dt=0.01,
+                             threads=threads, seed=1)
+    sim = openactive.Simulation(scene)
+    engine = sim.engine
+    fused = engine._fused
+    nl = fused.neighbour_list(n)
+    engine.step(steps)  # warm up (JIT, first build), then count the builds of a longer run
+    run_steps = 5 * steps
+    b0 = nl.builds
+    engine.step(run_steps)
+    builds_per_step = (nl.builds - b0) / run_steps
+    pos = engine._xyz()
+    buf = fused._buffers(n)
+    parallel = n >= forces.PARALLEL_MIN_N
+    rc = fused.cutoff()
+    Lx, Ly = fused.box
+    ncx, ncy = int(Lx / rc), int(Ly / rc)
+
+    def prepare():
+        forces._prepare[parallel](pos, Lx, Ly, ncx, ncy, buf.x, buf.y, buf.cos, buf.sin,
+                                  buf.cx, buf.cy)
+
+    def check():
+        _neighbors._kernels["moved", parallel](buf.x, buf.y, nl.x0, nl.y0, Lx, Ly,
+                                                0.25 * nl.skin * nl.skin)
+
+    def pairs():
+        forces._pass[parallel](buf.x, buf.y, buf.cos, buf.sin, buf.cx, buf.cy, ncx, ncy,
+                               ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.scratch_index,
+                               nl.scratch_key, nl.scratch_dx, nl.scratch_dy, Lx, Ly, fused.D,
+                               fused.k, fused.pair_energy, fused.f_pair, fused.f_self,
+                               fused.Dp, rc, buf.out, buf.energy)
+
+    integrators = {name: floor_context(engine, comp, threads) for name, comp in
+                   (("zero", ZeroForce(n, False)), ("fetch", ZeroForce(n, True)),
+                    ("none", None))}
+    old = before_force(before, fused) if before else None
+    parts = {
+        "step": lambda: engine.step(steps),
+        "force": lambda: [fused._forces(pos, True, True, buf.out) for _ in range(steps)],
+        "prepare": lambda: [prepare() for _ in range(steps)],
+        "check": lambda: [check() for _ in range(steps)],
+        "pairs": lambda: [pairs() for _ in range(steps)],
+        "floor": lambda: integrators["zero"].step(steps),
+        "fetch": lambda: integrators["fetch"].step(steps),
+        "program": lambda: integrators["none"].step(steps),
+    }
+    if old is not None:
+        parts["before"] = lambda: [old._forces(pos, True, True) for _ in range(steps)]
+    for fn in parts.values():
+        fn()
+    times = {k: [] for k in parts}
+    for _ in range(repeats):  # interleaved: a load drift hits every part alike
+        for k, fn in parts.items():
+            times[k].append(per_call(fn, 1) / steps)
+    out = {k: statistics.median(v) for k, v in times.items()}
+    if old is not None:
+        out["speedup"] = statistics.median(b / a for a, b in zip(times["force"], times["before"],
+                                                                 strict=True))
+    out["rebuild_once"] = per_call(lambda: nl.build(buf.x, buf.y), 3)
+    out["rebuild"] = out["rebuild_once"] * builds_per_step
+    out["builds_per_step"] = builds_per_step
+    out["transfer"] = out["fetch"] - out["floor"]
+    out["entries"] = nl.start[-1] / n
+    with tempfile.TemporaryDirectory() as tmp:
+        out_steps = 1000
+        t0 = time.perf_counter()
+        openactive.Simulation(scene.replace(output_every=100, checkpoint_every=1000),
+                              output=Path(tmp) / "run").run(out_steps)
+        total = (time.perf_counter() - t0) * 1e3 / out_steps
+    out["output"] = max(0.0, total - out["step"])
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--sizes", type=int, nargs="+", default=[4096, 16384, 65536])
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--before", default=None, help="commit whose force pass to compare")
+    args = p.parse_args()
+    load0 = os.getloadavg()[0]
+    rows = []
+    for n in args.sizes:
+        side = int(round(n**0.5))
+        for model in ("abp", "pabp"):
+            r = profile(side, model, args.threads, args.repeats, args.before)
+            rows.append((side * side, model, r))
+            print(f"N={side * side} {model}: " + ", ".join(
+                f"{k} {v:.3f}" for k, v in r.items() if isinstance(v, float)), flush=True)
+    load1 = os.getloadavg()[0]
+    before = (f" `before`: the force pass of commit {args.before}, interleaved with today's, on "
+              "the same state." if args.before else "")
+    lines = [
+        "## Particles: where a fused-route step goes (issue 13.1)",
+        "",
+        f"`python benchmarks/profile_particles.py` on {machine()}, {args.threads} threads "
+        f"(Numba and OpenMM), median of {args.repeats} interleaved repeats, ms per step; ABP and "
+        f"pABP from the lattice, f = 0.1, dt = 0.01. The machine was shared (1-min load "
+        f"average {load0:.1f} at the start, {load1:.1f} at the end), so the parts are best read "
+        "as fractions of their own row." + before,
+        "",
+        "| N | model | step | force pass | prepare | list check | pairs | rebuild (amortised) "
+        "| transfer | OpenMM floor | program alone | output | list entries/disk | builds/step"
+        + (" | force pass before | speed-up |" if args.before else " |"),
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        + ("---:|---:|" if args.before else ""),
+    ]
+    for n, model, r in rows:
+        line = (f"| {n} | {model} | {r['step']:.3f} | {r['force']:.3f} | {r['prepare']:.3f} | "
+                f"{r['check']:.3f} | {r['pairs']:.3f} | {r['rebuild']:.4f} | "
+                f"{r['transfer']:.3f} | {r['floor']:.3f} | {r['program']:.3f} | "
+                f"{r['output']:.3f} | {r['entries']:.1f} | {r['builds_per_step']:.4f} |")
+        if args.before:
+            line += f" {r['before']:.3f} | {r['speedup']:.2f}x |"
+        lines.append(line)
+    lines += [
+        "",
+        "*step* = `engine.step`; *force pass* = the fused Numba pass alone (prepare + list check "
+        "+ pairs, plus a rebuild when due); *OpenMM floor* = the same CustomIntegrator program "
+        "with a PythonForce that returns cached zeros: what is left with a force of zero cost; "
+        "*program alone* = that program with no force in the System; *transfer* = fetching the "
+        "positions from the State in the callback; *output* = frames every 100 steps and a "
+        "checkpoint every 1000, per step. OpenMM's CPU platform runs a CustomIntegrator on its "
+        "reference code: each `addComputePerDof` draws a uniform and a Gaussian number for every "
+        "degree of freedom (3N per step, serial, whether the expression uses them or not) and "
+        "then evaluates the expression; with the force bookkeeping of `calcForcesAndEnergy` "
+        "this is the floor, ~80 ns per disk per step, which 2 threads do not shorten.",
+    ]
+    write_section("particles-profile", "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
