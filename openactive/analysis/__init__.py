@@ -1,16 +1,24 @@
-"""Analysis layer: every measurement of SPEC §4, NumPy arrays in and out.
+"""Analysis library: every measurement of SPEC §4 on frames, NumPy arrays in and out.
 
 Structure: :func:`structure_factor`, :func:`radial_average`, :func:`first_peak`.
 Displacements: :func:`displacements`, :func:`displacement_spectrum`, :func:`mean_u2`,
 :func:`u2_fit`. Order: :func:`hexatic`, :func:`translational`, :func:`global_order`,
 :func:`order_timeseries`, :func:`voronoi_neighbors`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
-A whole run directory: :func:`analyze_run` (``openactive analyze DIR``).
 
+Accumulating objects in the manner of freud, for averages over frames:
+:class:`StaticStructureFactor`, :class:`DisplacementSpectrum`, :class:`Correlation`
+(``obj.compute(system, reset=False)`` adds frames, results are properties that raise
+:class:`openactive.NotComputedError` before ``compute``). Their inputs go through
+:func:`from_system`: a :class:`openactive.Frame`, a :class:`openactive.Trajectory`, a
+``(box, positions)`` pair or a GSD frame.
+
+A whole run directory (files, frame choice, figures) is the application
+:func:`openactive.pipeline.analyze_run` (``openactive analyze DIR``), not part of this library.
 This package never imports OpenMM.
 """
 
-from openactive.analysis.correlation import correlation
+from openactive.analysis.correlation import Correlation, correlation
 from openactive.analysis.dynamics import log_lags, msd, self_intermediate_scattering
 from openactive.analysis.fit import U2Fit, u2_fit
 from openactive.analysis.order import (
@@ -20,27 +28,31 @@ from openactive.analysis.order import (
     translational,
     voronoi_neighbors,
 )
-from openactive.analysis.pipeline import WHAT, analyze_run
 from openactive.analysis.spectrum import (
+    DisplacementSpectrum,
     displacement_spectrum,
     displacements,
     mean_u2,
 )
 from openactive.analysis.structure import (
+    StaticStructureFactor,
     first_peak,
     radial_average,
     reciprocal_grid,
     structure_factor,
 )
+from openactive.analysis.system import from_system
 
 __all__ = [
-    "WHAT",
+    "Correlation",
+    "DisplacementSpectrum",
+    "StaticStructureFactor",
     "U2Fit",
-    "analyze_run",
     "correlation",
     "displacement_spectrum",
     "displacements",
     "first_peak",
+    "from_system",
     "global_order",
     "hexatic",
     "log_lags",

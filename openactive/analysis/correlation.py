@@ -13,7 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from openactive.analysis import _kernels
+from openactive.analysis._compute import Compute
 from openactive.analysis.structure import _box, _positions
+from openactive.analysis.system import from_system
 
 
 def correlation(
@@ -128,3 +130,70 @@ def pair_sums(
         8 * _kernels.default_chunks(),
     )
     return counts, sums.T
+
+
+class Correlation(Compute):
+    """C_x(r) of SPEC §4 accumulated over frames (:func:`correlation` frame by frame).
+
+    The result is the mean of the per-frame C(r) over every accumulated frame; a bin in which
+    some frame has no pair (its ratio undefined) is NaN, so every value averages the same
+    frames. (:func:`correlation` on a stack instead averages over the frames with a pair.)
+
+    Args:
+        r_max: largest distance [length], ``0 < r_max <= min(Lx, Ly)/2`` of the frames.
+        dr: bin width [length], > 0.
+    """
+
+    def __init__(self, r_max: float, dr: float) -> None:
+        for name, value in (("r_max", r_max), ("dr", dr)):
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"{name} must be a finite number > 0 [length], got {value!r}")
+        self._r_max, self._dr = float(r_max), float(dr)
+        self._n_frames = 0
+
+    def compute(self, system, values: np.ndarray, reset: bool = True) -> Correlation:
+        """Add the frame(s) of ``system`` with their per-particle ``values`` ``(N,)``,
+        ``(N, K)`` (K functions in one pass) or ``(T, N[, K])``."""
+        box, pos = from_system(system)
+        vals = np.asarray(values)
+        frames = pos if pos.ndim == 3 else pos[None]
+        frame_vals = vals if pos.ndim == 3 else vals[None]
+        if reset or self._n_frames == 0:
+            self._total, self._n_frames = None, 0
+        for frame, v in zip(frames, frame_vals, strict=True):
+            r, C = correlation(frame, box, v, self._r_max, self._dr)
+            if self._total is None:
+                self._total = C
+            elif C.shape != self._total.shape:
+                raise ValueError(f"C of shape {C.shape} cannot join the accumulated "
+                                 f"{self._total.shape}: same channels and box needed")
+            else:
+                self._total = self._total + C
+            self._r = r
+            self._n_frames += 1
+        return self
+
+    @property
+    def r_max(self) -> float:
+        """Largest distance [length]."""
+        return self._r_max
+
+    @property
+    def dr(self) -> float:
+        """Bin width [length]."""
+        return self._dr
+
+    @property
+    def r(self) -> np.ndarray:
+        """Bin centres ``(k + 1/2) dr`` [length]."""
+        self._require("r")
+        return self._r
+
+    @property
+    def C(self) -> np.ndarray:
+        """``(n_bins,)`` or ``(n_bins, K)`` real C(r); NaN where a frame has no pair."""
+        self._require("C")
+        return self._total / self._n_frames
+
+    def _repr_args(self) -> str:
+        return f"r_max={self._r_max!r}, dr={self._dr!r}"

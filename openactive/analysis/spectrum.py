@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.analysis._compute import Compute
 from openactive.analysis._fft import fft
+from openactive.analysis.structure import radial_average
+from openactive.analysis.system import from_system
 from openactive.crystal import lattice_box, lattice_fft, lattice_wavevectors, minimum_image
 
 
@@ -112,3 +115,91 @@ def _spacing(n_x: int, n_y: int, box: tuple[float, float] | None) -> float:
             f"(n_x a, n_y a sqrt(3)/2) = ({Lx!r}, {expected!r}) for a = Lx / n_x"
         )
     return a
+
+
+class DisplacementSpectrum(Compute):
+    """<|u_q|^2> and <u^2> of SPEC §3-4 accumulated over frames.
+
+    ``u_i = r_i - r_i^0 - (centre-of-mass drift)`` (:func:`displacements`),
+    ``u_q = sum_i exp(-i q . r_i^0) u_i`` on the N modes of the lattice
+    (:func:`displacement_spectrum`), averaged over the frames of every
+    ``compute(..., reset=False)`` call.
+
+    Args:
+        reference: ``(N, 2)`` reference sites r_i^0 [length], numbered as
+            :func:`openactive.crystal.triangular_lattice`.
+        n_x, n_y: lattice shape, ``N = n_x n_y``.
+        box: ``(Lx, Ly)`` [length] of that lattice (sets the units of q).
+        dq: shell width of :attr:`u2q_radial` [1/length], default 0.01.
+    """
+
+    def __init__(self, reference: np.ndarray, n_x: int, n_y: int, box: tuple[float, float],
+                 dq: float = 0.01) -> None:
+        ref = np.asarray(reference, dtype=np.float64)
+        if ref.shape != (int(n_x) * int(n_y), 2):
+            raise ValueError(
+                f"reference of shape {ref.shape} does not match an n_x x n_y = {n_x} x {n_y} "
+                f"lattice: need ({int(n_x) * int(n_y)}, 2)"
+            )
+        if not np.isfinite(dq) or dq <= 0:
+            raise ValueError(f"dq must be a finite number > 0 [1/length], got {dq!r}")
+        self._a = _spacing(n_x, n_y, box)
+        self._ref, self._n_x, self._n_y = ref, int(n_x), int(n_y)
+        self._box = (float(box[0]), float(box[1]))
+        self._dq = float(dq)
+        self._n_frames = 0
+
+    def compute(self, system, reset: bool = True) -> DisplacementSpectrum:
+        """Add the frame(s) of ``system`` (unwrapped positions; see
+        :func:`~openactive.analysis.from_system`)."""
+        _, pos = from_system(system)
+        u = displacements(pos, self._ref)
+        frames = u if u.ndim == 3 else u[None]
+        uq = lattice_modes(frames, self._n_x, self._n_y)
+        power = np.sum(uq.real**2 + uq.imag**2, axis=-1).sum(axis=0)
+        u_sq = np.sum(u * u, axis=-1)
+        if reset or self._n_frames == 0:
+            self._power, self._u2_sum, self._u2_count, self._n_frames = power, 0.0, 0, 0
+        else:
+            self._power = self._power + power
+        self._u2_sum += np.sum(u_sq)
+        self._u2_count += u_sq.size
+        self._n_frames += frames.shape[0]
+        return self
+
+    @property
+    def reference(self) -> np.ndarray:
+        """``(N, 2)`` reference sites [length]."""
+        return self._ref
+
+    @property
+    def q(self) -> np.ndarray:
+        """``(N - 1, 2)`` wavevectors [1/length] in the first Brillouin zone, m slowest."""
+        q = lattice_wavevectors(self._n_x, self._n_y, self._a, reduce=True)
+        return np.swapaxes(q, 0, 1).reshape(-1, 2)[1:]
+
+    @property
+    def u2q(self) -> np.ndarray:
+        """``(N - 1,)`` <|u_qx|^2 + |u_qy|^2> [length^2] at :attr:`q`."""
+        self._require("u2q")
+        return np.swapaxes(self._power / self._n_frames, 0, 1).ravel()[1:]
+
+    @property
+    def q_radial(self) -> np.ndarray:
+        """Shell centres [1/length] of :attr:`u2q_radial`."""
+        return radial_average(self.q, self.u2q, self._dq)[0]
+
+    @property
+    def u2q_radial(self) -> np.ndarray:
+        """<|u_q|^2> averaged over the shells of width dq."""
+        return radial_average(self.q, self.u2q, self._dq)[1]
+
+    @property
+    def u2(self) -> float:
+        """<u^2> [length^2], the mean of |u_i|^2 over sites and frames."""
+        self._require("u2")
+        return float(self._u2_sum / self._u2_count)
+
+    def _repr_args(self) -> str:
+        return (f"reference=<({self._ref.shape[0]}, 2) array>, n_x={self._n_x!r}, "
+                f"n_y={self._n_y!r}, box={self._box!r}, dq={self._dq!r}")

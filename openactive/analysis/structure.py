@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.analysis._compute import Compute
 from openactive.analysis._fft import nudft2d
+from openactive.analysis.system import from_system
 
 
 def reciprocal_grid(box: tuple[float, float], q_max: float) -> tuple[np.ndarray, np.ndarray]:
@@ -167,3 +169,93 @@ def _positions(positions: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(pos)):
         raise ValueError("positions contain NaN or inf")
     return pos
+
+
+class StaticStructureFactor(Compute):
+    """S(q) of SPEC §4 accumulated over frames, with its radial average and Bragg peak q0.
+
+    ``S(q) = (1/N) < |sum_j exp(-i q . r_j)|^2 >`` on every box-grid wavevector with
+    ``0 < |q| <= q_max`` (:func:`structure_factor`, exact to ``eps``), averaged over the frames
+    of every ``compute(..., reset=False)`` call.
+
+    Args:
+        q_max: largest |q| [1/length], > 0.
+        dq: shell width of :attr:`S_radial` [1/length], default 0.01 (SPEC §4).
+        eps: tolerance of the non-uniform FFT, default 1e-12.
+
+    Example:
+        >>> from openactive.crystal import triangular_lattice
+        >>> r, box = triangular_lattice(8, 8, 1.0)
+        >>> sf = StaticStructureFactor(q_max=8.0).compute((box, r))
+        >>> round(float(np.hypot(*sf.q0)), 6), round(float(sf.S_q.max()), 6)
+        (7.255197, 64.0)
+    """
+
+    def __init__(self, q_max: float, dq: float = 0.01, *, eps: float = 1e-12) -> None:
+        if not np.isfinite(q_max) or q_max <= 0:
+            raise ValueError(f"q_max must be a finite number > 0 [1/length], got {q_max!r}")
+        if not np.isfinite(dq) or dq <= 0:
+            raise ValueError(f"dq must be a finite number > 0 [1/length], got {dq!r}")
+        if not np.isfinite(eps) or not 0 < eps < 1:
+            raise ValueError(f"eps must be in (0, 1), got {eps!r}")
+        self._q_max, self._dq, self._eps = float(q_max), float(dq), float(eps)
+        self._n_frames = 0
+
+    def compute(self, system, reset: bool = True) -> StaticStructureFactor:
+        """Add the frame(s) of ``system`` (see :func:`~openactive.analysis.from_system`)."""
+        box, pos = from_system(system)
+        if reset or self._n_frames == 0:
+            self._n_frames, self._sum, self._box = 0, None, box
+        elif box != self._box:
+            raise ValueError(f"box {box} differs from the accumulated frames' {self._box}")
+        for frame in pos if pos.ndim == 3 else pos[None]:
+            q, S = structure_factor(frame, box, self._q_max, eps=self._eps)
+            self._sum = S if self._sum is None else self._sum + S
+            self._q = q
+            self._n_frames += 1
+        return self
+
+    @property
+    def q_max(self) -> float:
+        """Largest |q| [1/length]."""
+        return self._q_max
+
+    @property
+    def dq(self) -> float:
+        """Shell width [1/length]."""
+        return self._dq
+
+    @property
+    def eps(self) -> float:
+        """Tolerance of the non-uniform FFT."""
+        return self._eps
+
+    @property
+    def q(self) -> np.ndarray:
+        """``(M, 2)`` wavevectors [1/length] (row-major in the grid index ``(m, n)``)."""
+        self._require("q")
+        return self._q
+
+    @property
+    def S_q(self) -> np.ndarray:
+        """``(M,)`` S(q) averaged over the frames."""
+        self._require("S_q")
+        return self._sum / self._n_frames
+
+    @property
+    def q_radial(self) -> np.ndarray:
+        """Shell centres ``k dq`` [1/length] of :attr:`S_radial`."""
+        return radial_average(self.q, self.S_q, self._dq)[0]
+
+    @property
+    def S_radial(self) -> np.ndarray:
+        """S averaged over the shells ``| |q| - k dq | < dq/2`` (SPEC §4)."""
+        return radial_average(self.q, self.S_q, self._dq)[1]
+
+    @property
+    def q0(self) -> np.ndarray:
+        """``(2,)`` the first Bragg peak q0 [1/length] (:func:`first_peak`)."""
+        return first_peak(self.q, self.S_q)
+
+    def _repr_args(self) -> str:
+        return f"q_max={self._q_max!r}, dq={self._dq!r}, eps={self._eps!r}"

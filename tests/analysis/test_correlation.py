@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from openactive.analysis import correlation
-from openactive.particles.initial import triangular_lattice
+from openactive.crystal import triangular_lattice
 
 
 def direct_C(positions, box, values, r_max, dr):
@@ -90,3 +90,24 @@ def test_range_checks():
         correlation(r, box, v, 1.0, 0.0)
     with pytest.raises(ValueError, match="match"):
         correlation(r, box, v[:-1], 1.0, 0.1)
+
+
+def test_correlation_object_is_the_mean_of_the_frames():
+    from openactive import NotComputedError
+    from openactive.analysis import Correlation
+
+    r, box = triangular_lattice(10, 8, 1.0)
+    rng = np.random.default_rng(4)
+    frames = r + 0.05 * rng.standard_normal((3,) + r.shape)
+    values = np.exp(1j * rng.uniform(0, 0.3, (3, len(r))))
+    corr = Correlation(r_max=3.0, dr=0.25)
+    with pytest.raises(NotComputedError):
+        _ = corr.C
+    for f, v in zip(frames, values, strict=True):
+        corr.compute((box, f), v, reset=False)
+    per_frame = [correlation(f, box, v, 3.0, 0.25)[1] for f, v in zip(frames, values,
+                                                                        strict=True)]
+    np.testing.assert_allclose(corr.C, np.mean(per_frame, axis=0), rtol=1e-13)
+    np.testing.assert_allclose(corr.r, (np.arange(12) + 0.5) * 0.25)
+    assert repr(corr) == "Correlation(r_max=3.0, dr=0.25)"
+    assert corr.compute((box, frames[0]), values[0]).n_frames == 1  # reset by default

@@ -8,6 +8,7 @@ import numpy as np
 
 import openactive.analysis
 import openactive.figures
+from openactive.crystal import triangular_lattice
 from openactive.figures import (
     plot_correlations,
     plot_displacement_spectrum,
@@ -17,7 +18,6 @@ from openactive.figures import (
     plot_structure_factor,
     save,
 )
-from openactive.particles.initial import triangular_lattice
 
 
 def imports(package):

@@ -70,3 +70,27 @@ def test_shape_checks():
         displacement_spectrum(np.zeros((10, 2)), 4, 4)
     with pytest.raises(ValueError, match="even"):
         displacement_spectrum(np.zeros((12, 2)), 4, 3)
+
+
+def test_displacement_spectrum_object_accumulates_frames():
+    from openactive import NotComputedError
+    from openactive.analysis import DisplacementSpectrum
+
+    n_x, n_y = 6, 4
+    r0, box = triangular_lattice(n_x, n_y, 1.4)
+    rng = np.random.default_rng(5)
+    pos = r0 + 0.1 * rng.standard_normal((4,) + r0.shape)
+    ds = DisplacementSpectrum(r0, n_x, n_y, box, dq=0.1)
+    with pytest.raises(NotComputedError):
+        _ = ds.u2q
+    ds.compute((box, pos[:1]))
+    ds.compute((box, pos[1:]), reset=False)
+    u = displacements(pos, r0)
+    q, u2q = displacement_spectrum(u, n_x, n_y, box=box)
+    np.testing.assert_allclose(ds.q, q)
+    np.testing.assert_allclose(ds.u2q, u2q, rtol=1e-12)
+    assert ds.u2 == pytest.approx(mean_u2(u), rel=1e-13)
+    assert ds.n_frames == 4
+    assert "n_x=6, n_y=4" in repr(ds)
+    with pytest.raises(ValueError, match="lattice"):
+        DisplacementSpectrum(r0[:-1], n_x, n_y, box)

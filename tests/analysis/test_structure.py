@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from openactive.analysis import first_peak, radial_average, reciprocal_grid, structure_factor
-from openactive.particles.initial import triangular_lattice
+from openactive.crystal import triangular_lattice
 
 
 def direct_S(positions, q):
@@ -100,3 +100,31 @@ def test_bad_arguments():
         structure_factor(np.full((4, 2), np.nan), (1.0, 1.0), 5.0)
     with pytest.raises(ValueError, match="dq"):
         radial_average(np.ones((3, 2)), np.ones(3), 0.0)
+
+
+def test_static_structure_factor_accumulates_like_the_function():
+    from openactive import NotComputedError
+    from openactive.analysis import StaticStructureFactor
+
+    r, box = triangular_lattice(8, 6, 1.3)
+    rng = np.random.default_rng(2)
+    frames = r + 0.1 * rng.standard_normal((3,) + r.shape)
+    sf = StaticStructureFactor(q_max=6.0, dq=0.05)
+    with pytest.raises(NotComputedError, match="compute"):
+        _ = sf.S_q
+    sf.compute((box, frames[0]))
+    for f in frames[1:]:
+        sf.compute((box, f), reset=False)
+    q, S = structure_factor(frames, box, 6.0)
+    np.testing.assert_allclose(sf.q, q)
+    np.testing.assert_allclose(sf.S_q, S, rtol=1e-12)
+    assert sf.n_frames == 3
+    np.testing.assert_allclose(sf.S_radial, radial_average(q, S, 0.05)[1], rtol=1e-12)
+    np.testing.assert_array_equal(sf.q0, first_peak(q, S))
+    # reset starts again; a stack in one call equals the frames one by one
+    sf.compute((box, frames))
+    np.testing.assert_allclose(sf.S_q, S, rtol=1e-12)
+    again = eval(repr(sf), {"StaticStructureFactor": StaticStructureFactor})
+    assert (again.q_max, again.dq, again.eps) == (6.0, 0.05, 1e-12)
+    with pytest.raises(ValueError, match="q_max"):
+        StaticStructureFactor(q_max=-1.0)

@@ -5,10 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from openactive.analysis import WHAT, analyze_run
-from openactive.analysis.pipeline import DEFAULT_WHAT
+from openactive.crystal import triangular_lattice
 from openactive.errors import SimulationError
-from openactive.particles.initial import triangular_lattice
+from openactive.pipeline import DEFAULT_WHAT, WHAT, analyze_run
 
 
 def write_run(directory, n_x=16, n_y=16, frames=8, amp=0.05, seed=0, model="pabp"):
@@ -99,3 +98,23 @@ def test_nan_frame_is_reported(tmp_path):
     np.savez(run / "frames" / "000000.npz", step=np.arange(3), time=np.arange(3.0), positions=pos)
     with pytest.raises(SimulationError, match="frame 2"):
         analyze_run(run, progress=False)
+
+
+def test_q_max_option_and_command_line(tmp_path):
+    from openactive.cli import main
+    from openactive.crystal import bragg_peak
+    from openactive.pipeline import Q_MAX_MARGIN
+
+    run = tmp_path / "run"
+    write_run(run, n_x=8, n_y=8, frames=4)
+    summary = analyze_run(run, what=["structure"], progress=False, figures=False)
+    assert summary["options"]["q_max"] == pytest.approx(Q_MAX_MARGIN * bragg_peak(1.9046))
+    with np.load(run / "analysis" / "structure.npz") as s:
+        assert np.hypot(*s["q"].T).max() <= Q_MAX_MARGIN * bragg_peak(1.9046) * (1 + 1e-12)
+    assert main(["analyze", str(run), "-q", "--what", "structure", "--q-max", "2.5"]) == 0
+    on_disk = json.loads((run / "analysis" / "summary.json").read_text())
+    assert on_disk["options"]["q_max"] == 2.5
+    with np.load(run / "analysis" / "structure.npz") as s:
+        assert np.hypot(*s["q"].T).max() <= 2.5
+    with pytest.raises(ValueError, match="q_max"):
+        analyze_run(run, what=["structure"], progress=False, q_max=-1.0)

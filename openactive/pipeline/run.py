@@ -1,0 +1,245 @@
+"""``analyze_run``: read a run directory, choose the frames, run the measurements, write the
+summary (the package docstring lists the files)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from openactive.atomic import atomic_write_text
+from openactive.crystal import bragg_peak
+from openactive.errors import SimulationError
+from openactive.pipeline import measurements
+
+#: Valid names for ``what`` (and ``openactive analyze DIR --what ...``).
+WHAT: tuple[str, ...] = (
+    "structure",
+    "spectrum",
+    "order",
+    "correlation",
+    "dynamics",
+    "timeseries",
+    "movie",
+)
+#: What ``what=None`` runs: everything but the movie (slow to render at large N).
+DEFAULT_WHAT: tuple[str, ...] = tuple(w for w in WHAT if w != "movie")
+#: Default q_max of S(q), in units of the first Bragg peak 4 pi / (sqrt(3) a) of the reference
+#: lattice: wide enough for a strained or fluctuating crystal's peak, below the second Bragg
+#: shell (sqrt(3) times the first) so that the grid stays small.
+Q_MAX_MARGIN = 1.25
+
+
+def validate_what(what: list[str] | tuple[str, ...] | str | None) -> list[str]:
+    """The requested analyses in canonical order; an unknown name is a ``ValueError``."""
+    if what is None:
+        return list(DEFAULT_WHAT)
+    names = [what] if isinstance(what, str) else list(what)
+    if "all" in names:
+        return list(WHAT)
+    unknown = [w for w in names if w not in WHAT]
+    if unknown:
+        raise ValueError(
+            f"unknown analysis {', '.join(map(repr, unknown))}: choose from "
+            f"{', '.join(WHAT)} (or 'all')"
+        )
+    if not names:
+        raise ValueError(f"nothing to analyse: choose one or more of {', '.join(WHAT)}")
+    return [w for w in WHAT if w in names]
+
+
+def default_q_max(box: tuple[float, float], n_x: int) -> float:
+    """:data:`Q_MAX_MARGIN` times the first Bragg peak of the reference lattice [1/length]:
+    the lattice spacing is ``a = Lx / n_x`` (:mod:`openactive.crystal`)."""
+    return Q_MAX_MARGIN * bragg_peak(float(box[0]) / int(n_x))
+
+
+@dataclass
+class RunData:
+    """One run directory, loaded and checked, with the frames each measurement uses."""
+
+    traj: object
+    positions: np.ndarray
+    box: tuple[float, float]
+    reference: np.ndarray
+    times: np.ndarray
+    out: Path
+    steady: np.ndarray
+    static: np.ndarray
+    series: np.ndarray
+    movie: np.ndarray
+    figures: bool
+    progress: bool
+    files: list[Path] = field(default_factory=list)
+    q0: np.ndarray | None = None
+    psi6: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return int(self.positions.shape[1])
+
+
+def analyze_run(
+    directory: str | os.PathLike,
+    what: list[str] | None = None,
+    progress: bool = True,
+    *,
+    q_max: float | None = None,
+    dq: float = 0.01,
+    dr: float | None = None,
+    r_max: float | None = None,
+    k: float | None = None,
+    steady_fraction: float = 0.5,
+    max_frames: int = 50,
+    correlation_frames: int = 5,
+    movie_frames: int = 60,
+    figures: bool = True,
+) -> dict:
+    """Analyse the run in ``directory`` and write ``directory/analysis/`` (package docstring).
+
+    Args:
+        directory: a run directory written by ``openactive run``.
+        what: names from :data:`WHAT` (default :data:`DEFAULT_WHAT`; ``["all"]`` adds the
+            movie). An unknown name is a ``ValueError`` that lists the valid ones.
+        progress: show tqdm progress bars over frames (on stderr).
+        q_max: largest |q| of S(q) [1/length]; default :func:`default_q_max` of the run's
+            reference lattice (1.25 times its first Bragg peak).
+        dq: shell width of the radial averages [1/length], default 0.01 (SPEC §4).
+        dr: bin width of C(r) [length], default a tenth of the mean distance sqrt(Lx Ly / N).
+        r_max: range of C(r) [length], default min(Lx, Ly) / 2.
+        k: |k| of F_s(k, t) along x [1/length]; default 2 pi / D (SPEC §4) with D = 2 for the
+            particle models (or the scene's ``D``), 2 pi (sqrt(A0) = 1) for vertex models, and
+            2 pi / a (a the lattice spacing) otherwise.
+        steady_fraction: the steady window starts at this fraction of the frames, default 0.5.
+        max_frames: most frames per static average and for the time series, default 50.
+        correlation_frames: most frames for C(r), default 5.
+        movie_frames: most frames in the movie, default 60.
+        figures: write the PNG figures (and the movie if asked), default True.
+
+    Returns:
+        The summary, as written to ``summary.json`` (``"files"``: the written files, relative
+        to ``directory``; ``"options"``: the options used).
+
+    Raises:
+        SimulationError: the directory is missing, not a run directory, or corrupt.
+        ValueError: an unknown name in ``what`` or an out-of-range option.
+    """
+    from openactive.trajectory.reader import Trajectory
+
+    names = validate_what(what)
+    if not 0.0 <= steady_fraction < 1.0:
+        raise ValueError(f"steady_fraction must be in [0, 1), got {steady_fraction!r}")
+    for label, value in (
+        ("max_frames", max_frames),
+        ("correlation_frames", correlation_frames),
+        ("movie_frames", movie_frames),
+    ):
+        if int(value) < 1:
+            raise ValueError(f"{label} must be >= 1, got {value!r}")
+    if q_max is not None and not (np.isfinite(q_max) and q_max > 0):
+        raise ValueError(f"q_max must be a finite number > 0 [1/length], got {q_max!r}")
+
+    directory = Path(directory)
+    traj = Trajectory.open(directory)
+    pos, box, ref = _checked(traj, directory)
+    n_frames = pos.shape[0]
+    times = (
+        np.asarray(traj.times, dtype=np.float64)
+        if traj.times is not None
+        else np.arange(n_frames, dtype=np.float64)
+    )
+    out = directory / "analysis"
+    out.mkdir(exist_ok=True)
+    steady = np.arange(min(int(np.floor(steady_fraction * n_frames)), n_frames - 1), n_frames)
+    run = RunData(
+        traj=traj, positions=pos, box=box, reference=ref, times=times, out=out,
+        steady=steady, static=_spread(steady, max_frames),
+        series=_spread(np.arange(n_frames), max_frames),
+        movie=_spread(np.arange(n_frames), movie_frames),
+        figures=figures, progress=progress,
+    )  # fmt: skip
+    q_max_ = default_q_max(box, traj.n_x) if q_max is None else float(q_max)
+    summary: dict = {
+        "model": traj.model,
+        "N": run.n,
+        "n_x": int(traj.n_x),
+        "n_y": int(traj.n_y),
+        "box": [float(box[0]), float(box[1])],
+        "n_frames": int(n_frames),
+        "what": names,
+        "steady_window": [int(steady[0]), int(steady[-1])],
+        "static_frames": run.static.tolist(),
+        "options": {"q_max": q_max_, "dq": dq, "dr": dr, "r_max": r_max, "k": k,
+                    "steady_fraction": steady_fraction, "max_frames": int(max_frames),
+                    "correlation_frames": int(correlation_frames)},
+    }
+    if any(w in names for w in ("structure", "order", "correlation")):
+        summary.update(measurements.structure(run, q_max_, dq, write="structure" in names))
+    if "spectrum" in names:
+        summary.update(measurements.spectrum(run, dq))
+    if "order" in names:
+        summary.update(measurements.order(run))
+    if "correlation" in names:
+        summary.update(measurements.correlation(run, r_max, dr, correlation_frames))
+    if "dynamics" in names:
+        summary.update(measurements.dynamics(run, k, steady_fraction))
+    if "timeseries" in names:
+        summary.update(measurements.timeseries(run))
+    if "movie" in names and figures:
+        measurements.movie(run)
+
+    summary_path = out / "summary.json"
+    files = [str(p.relative_to(directory)) for p in [*run.files, summary_path]]
+    # an analysis of some measurements keeps the scalars an earlier run wrote for the others
+    previous = _previous_summary(summary_path)
+    previous.pop("directory", None)  # written by earlier versions: an absolute path
+    merged = {**previous, **summary,
+              "files": sorted(set(previous.get("files", [])) | set(files))}
+    atomic_write_text(summary_path, json.dumps(merged, indent=2, sort_keys=True) + "\n")
+    return merged
+
+
+def _previous_summary(path: Path) -> dict:
+    """The summary an earlier ``analyze`` left in ``path`` (empty if none or unreadable)."""
+    try:
+        previous = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+    return previous if isinstance(previous, dict) else {}
+
+
+def _checked(traj, directory: Path) -> tuple[np.ndarray, tuple[float, float], np.ndarray]:
+    pos = np.asarray(traj.positions)
+    ref = np.asarray(traj.reference, dtype=np.float64)
+    if pos is None or pos.ndim != 3 or pos.shape[2] != 2 or pos.shape[0] == 0:
+        raise SimulationError(
+            f"{str(directory / 'frames')!r}: positions must be (T, N, 2), got "
+            f"{None if pos is None else pos.shape}"
+        )
+    if ref.shape != pos.shape[1:]:
+        raise SimulationError(
+            f"{str(directory / 'reference.npz')!r}: r0 has shape {ref.shape} but the frames hold "
+            f"{pos.shape[1]} particles"
+        )
+    bad = np.flatnonzero(~np.all(np.isfinite(pos), axis=(1, 2)))
+    if bad.size:
+        raise SimulationError(
+            f"{str(directory / 'frames')!r}: frame {int(bad[0])} (of {pos.shape[0]}) holds NaN "
+            "or inf positions; the run blew up there"
+        )
+    Lx, Ly = traj.box
+    if not (np.isfinite(Lx) and np.isfinite(Ly) and Lx > 0 and Ly > 0):
+        raise SimulationError(f"{str(directory / 'reference.npz')!r}: bad box {traj.box!r}")
+    return pos.astype(np.float64, copy=False), (float(Lx), float(Ly)), ref
+
+
+def _spread(indices: np.ndarray, at_most: int) -> np.ndarray:
+    """At most ``at_most`` entries of ``indices``, evenly spread, always keeping the last."""
+    indices = np.asarray(indices)
+    if indices.size <= at_most:
+        return indices
+    pick = np.unique(np.round(np.linspace(0, indices.size - 1, int(at_most))).astype(int))
+    return indices[pick]
