@@ -9,6 +9,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from openactive.crystal import mean_distance
+
 
 def new_figure(n_axes: int = 1, figsize: tuple[float, float] | None = None, **subplot_kw):
     """A fresh ``(fig, axes)`` on an Agg canvas; ``axes`` is a list of ``n_axes`` Axes."""
@@ -43,6 +45,6 @@ def save(fig, path: str | os.PathLike, dpi: int = 150) -> Path:
 
 
 def disk_diameter(positions, box) -> float:
-    """Default marker diameter [length]: the mean spacing sqrt(Lx Ly / N)."""
-    n = max(1, len(positions))
-    return float((box[0] * box[1] / n) ** 0.5)
+    """Default marker diameter [length]: the mean distance sqrt(Lx Ly / N)
+    (:func:`openactive.crystal.mean_distance`)."""
+    return mean_distance(box, max(1, len(positions)))

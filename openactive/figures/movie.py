@@ -28,7 +28,7 @@ def write_movie(path, positions, box, psi6, times=None, fps: int = 10, D=None, d
         psi6: ``(F, N)`` complex psi_6,i of the same frames.
         times: optional ``(F,)`` times [time] for the titles.
         fps: frames per second, default 10.
-        D: disk diameter [length] (default: the mean spacing).
+        D: disk diameter [length] (default: the mean distance sqrt(Lx Ly / N)).
         dpi: resolution, default 80.
         vertices: ``(F, V, 2)`` vertex positions [length] of a tissue; with ``cells`` the
             frames show each cell's polygon instead of disks.

@@ -56,7 +56,7 @@ def plot_phase(positions, box, psi, ax=None, title=None, D=None, cmap=PHASE_CMAP
         psi: ``(N,)`` complex local order parameter (psi_6,i or psi_q0,i).
         ax: Axes to draw on (default: a new figure).
         title: Axes title.
-        D: disk diameter [length] (default: the mean spacing).
+        D: disk diameter [length] (default: the mean distance sqrt(Lx Ly / N)).
         cmap: a cyclic colour map, default ``"twilight"`` (``"hsv"`` is the other common one).
         tissue: ``(vertices (V, 2), cells (N, MAX_SIDES))`` to draw each cell as its polygon
             (vertex models) instead of disks at ``positions``.
@@ -104,7 +104,7 @@ def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None, tissue=No
         positions: ``(N, 2)`` [length]; box: ``(Lx, Ly)`` [length].
         psi6, psi_q0: ``(N,)`` complex local order; z: ``(N,)`` coordination numbers.
         path: PNG to write (atomically), default none.
-        D: disk diameter [length] (default: the mean spacing).
+        D: disk diameter [length] (default: the mean distance sqrt(Lx Ly / N)).
         tissue: ``(vertices, cells)`` to draw the cells as polygons (vertex models).
         t1_edges: ``(E, 2)`` vertex pairs to highlight as T1 sites (with ``tissue``).
 
