@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.special import gammainc
 
+from openactive import checks
 from openactive.crystal import (
     lattice_fft,
     lattice_ifft,
@@ -134,24 +135,11 @@ def white_update(rate: np.ndarray, h: float) -> dict[str, np.ndarray]:
 
 
 def _check_int(name: str, value, low: int, even: bool = False) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(
-            f"{name} must be an integer >= {low}{' and even' if even else ''}, got {value!r}"
-        )
-    if even and value % 2:
-        raise ValueError(f"{name} must be an even integer >= {low}, got {value!r}")
-    return int(value)
+    return checks.integer(f"LatticeEngine: {name}", value, low, even=even)
 
 
 def _check_float(name: str, value, *, positive: bool) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if isinstance(value, bool) or not np.isfinite(v) or (v <= 0 if positive else v < 0):
-        rng = "> 0" if positive else ">= 0"
-        raise ValueError(f"{name} must be a finite number {rng}, got {value!r}")
-    return v
+    return checks.real(f"LatticeEngine: {name}", value, 0.0, low_open=positive)
 
 
 class LatticeEngine:
@@ -322,7 +310,7 @@ class LatticeEngine:
         return self._dt
 
     @property
-    def n_particles(self) -> int:
+    def n(self) -> int:
         """N = n_x n_y."""
         return self._n_x * self._n_y
 
@@ -401,7 +389,7 @@ class LatticeEngine:
                                   "positions")
         if positions is None:
             return
-        n = self.n_particles
+        n = self.n
         pos = np.asarray(positions, dtype=np.float64)
         if pos.shape != (n, 2) or not np.all(np.isfinite(pos)):
             raise ValueError(f"positions must be a finite ({n}, 2) array, got shape {pos.shape}")
