@@ -17,11 +17,12 @@ from openactive.atomic import atomic_path
 from openactive.frame import Frame
 from openactive.run_directory import TOPOLOGY, TRAJECTORY, RunDirectory
 from openactive.trigger import Trigger
+from openactive.writers.writer import SegmentWriter
 
 NM_TO_ANGSTROM = 10.0
 
 
-class DCDWriter:
+class DCDWriter(SegmentWriter):
     """Buffers frames and writes them as one DCD segment on :meth:`flush`.
 
     Args:
@@ -34,24 +35,12 @@ class DCDWriter:
 
     def __init__(self, directory: RunDirectory, trigger: Trigger, reference: np.ndarray,
                  box: tuple[float, float]) -> None:
-        self.directory = directory
-        self.trigger = trigger
-        self._frames: list[Frame] = []
-        self._next_segment = 0
+        super().__init__(directory, trigger)
         topology = directory.file(TOPOLOGY)
         if not topology.is_file():
             write_topology(topology, reference, box)
 
-    def __repr__(self) -> str:
-        return f"DCDWriter({self.directory!r}, {self.trigger!r})"
-
-    def write(self, frame: Frame) -> None:
-        self._frames.append(frame)
-
-    def flush(self, segment: int) -> bool:
-        if not self._frames:
-            return False
-        frames, self._frames = self._frames, []
+    def _commit(self, segment: int, frames: list[Frame]) -> None:
         pos = np.stack([f.positions for f in frames])
         xyz = np.zeros(pos.shape[:2] + (3,), dtype=np.float32)
         xyz[..., :2] = pos * NM_TO_ANGSTROM
@@ -60,15 +49,6 @@ class DCDWriter:
                 mdtraj.formats.DCDTrajectoryFile(str(tmp), "w", force_overwrite=True) as dcd:
             dcd.write(xyz, cell_lengths=np.tile(box, (len(frames), 1)),
                       cell_angles=np.full((len(frames), 3), 90.0, dtype=np.float32))
-        self._next_segment = segment + 1
-        return True
-
-    def truncate(self, segments: int) -> None:
-        self._frames = []
-        self._next_segment = segments
-
-    def close(self) -> None:
-        self.flush(self._next_segment)
 
 
 def write_topology(path: Path, positions: np.ndarray, box: tuple[float, float]) -> None:

@@ -13,11 +13,11 @@ import numpy as np
 
 from openactive.atomic import atomic_save_npz
 from openactive.frame import Frame
-from openactive.run_directory import FRAMES, RunDirectory
-from openactive.trigger import Trigger
+from openactive.run_directory import FRAMES
+from openactive.writers.writer import SegmentWriter
 
 
-class FrameWriter:
+class FrameWriter(SegmentWriter):
     """Buffers frames and writes them as one npz segment on :meth:`flush`.
 
     Args:
@@ -25,32 +25,8 @@ class FrameWriter:
         trigger: when to take a frame (``Periodic(output_every)``).
     """
 
-    def __init__(self, directory: RunDirectory, trigger: Trigger) -> None:
-        self.directory = directory
-        self.trigger = trigger
-        self._frames: list[Frame] = []
-        self._next_segment = 0
-
-    def __repr__(self) -> str:
-        return f"FrameWriter({self.directory!r}, {self.trigger!r})"
-
-    def write(self, frame: Frame) -> None:
-        self._frames.append(frame)
-
-    def flush(self, segment: int) -> bool:
-        if not self._frames:
-            return False
-        frames, self._frames = self._frames, []
+    def _commit(self, segment: int, frames: list[Frame]) -> None:
         atomic_save_npz(self.directory.segment(FRAMES, segment), **stack_frames(frames))
-        self._next_segment = segment + 1
-        return True
-
-    def truncate(self, segments: int) -> None:
-        self._frames = []
-        self._next_segment = segments
-
-    def close(self) -> None:
-        self.flush(self._next_segment)
 
 
 def stack_frames(frames: list[Frame]) -> dict[str, np.ndarray]:

@@ -37,3 +37,43 @@ class Writer(Protocol):
 
     def close(self) -> None:
         """Flush what is buffered (as the next segment) and release files."""
+
+
+class SegmentWriter:
+    """Base of the writers that commit their buffered frames as one file per segment: keeps
+    the buffer and the segment count; a subclass writes one segment in :meth:`_commit`.
+
+    Args:
+        directory: the run directory (:class:`~openactive.run_directory.RunDirectory`).
+        trigger: when to take a frame.
+    """
+
+    def __init__(self, directory, trigger: Trigger) -> None:  # noqa: ANN001 - RunDirectory
+        self.directory = directory
+        self.trigger = trigger
+        self._frames: list[Frame] = []
+        self._next_segment = 0
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.directory!r}, {self.trigger!r})"
+
+    def write(self, frame: Frame) -> None:
+        self._frames.append(frame)
+
+    def flush(self, segment: int) -> bool:
+        if not self._frames:
+            return False
+        frames, self._frames = self._frames, []
+        self._commit(segment, frames)
+        self._next_segment = segment + 1
+        return True
+
+    def truncate(self, segments: int) -> None:
+        self._frames = []
+        self._next_segment = segments
+
+    def close(self) -> None:
+        self.flush(self._next_segment)
+
+    def _commit(self, segment: int, frames: list[Frame]) -> None:  # pragma: no cover
+        raise NotImplementedError
