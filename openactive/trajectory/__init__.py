@@ -1,0 +1,1 @@
+"""Reading run directories: ``Trajectory.open(DIR)`` (npz frames, or GSD alone)."""
