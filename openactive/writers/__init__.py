@@ -2,6 +2,7 @@
 
 from openactive.writers.dcd import DCDWriter
 from openactive.writers.frames import FrameWriter
+from openactive.writers.gsd import GSDWriter
 from openactive.writers.writer import SegmentWriter, Writer
 
-__all__ = ["DCDWriter", "FrameWriter", "SegmentWriter", "Writer"]
+__all__ = ["DCDWriter", "FrameWriter", "GSDWriter", "SegmentWriter", "Writer"]
