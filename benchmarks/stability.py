@@ -54,7 +54,7 @@ SHAPES = {"pabp": (16, 16), "abp": (16, 16), "jtvm": (9, 12), "spvm": (9, 12)}
 F_VALUES = {"pabp": (0.01, 0.03, 0.05, 0.08), "abp": (0.01, 0.05, 0.1, 0.2),
             "jtvm": (1e-4, 0.01, 0.02, 0.05), "spvm": (1e-4, 0.01, 0.02, 0.05)}
 ERRORS = (SimulationError, ZeroDivisionError, FloatingPointError)
-PARTS = ("failure", "eps", "mesh", "nonlinear")
+PARTS = ("failure", "eps", "mesh", "nonlinear", "melting_dt")
 
 
 def base_scene(model: str, f: float, dt: float, scheme: str, seed: int = 3,
@@ -179,6 +179,45 @@ def nonlinearity(quick: bool) -> list[dict]:
     return rows
 
 
+def dt_near_melting(quick: bool) -> list[dict]:
+    """<u^2> and Psi_6 of pABP at f = 0.05 (solid, just below melting) and ABP at f = 0.06
+    against dt (Euler, N = 256, 6 seeds): the time-step error where the crystal is nonlinear,
+    which the O(f^2) prediction does not cover."""
+    from openactive.analysis.order import global_order, hexatic
+
+    R, T = (2, 100.0) if quick else (6, 1000.0)
+    rows = []
+    for model, f in (("pabp", 0.05), ("abp", 0.06)):
+        for dt in (0.01, 0.1, 0.2):
+            every = int(round(1.0 / dt))
+            u2s, psis = [], []
+            for seed in range(1, R + 1):
+                sim = openactive.Simulation(base_scene(model, f, dt, "euler", seed).replace(
+                    output_every=every, checkpoint_every=every * 100))
+                ref = sim.state().positions
+                sim.run(int(round(100 / dt)))
+                vals, psi = [], []
+                for k in range(int(T)):
+                    sim.run(every)
+                    pos = sim.state().positions
+                    u = pos - ref
+                    u -= u.mean(axis=0)
+                    vals.append(np.mean(np.sum(u * u, axis=1)))
+                    if k % 20 == 0:
+                        psi.append(global_order(hexatic(pos, sim.state().box)[0]))
+                u2s.append(np.mean(vals))
+                psis.append(np.mean(psi))
+            row = {"model": model, "f": f, "dt": dt, "u2": float(np.mean(u2s)),
+                   "u2_sigma": float(np.std(u2s, ddof=1) / math.sqrt(R)),
+                   "psi6": float(np.mean(psis)),
+                   "psi6_sigma": float(np.std(psis, ddof=1) / math.sqrt(R))}
+            rows.append(row)
+            print(f"near melting {model} f={f} dt={dt}: <u^2> {row['u2']:.4e} +- "
+                  f"{row['u2_sigma']:.1e}, Psi6 {row['psi6']:.4f} +- {row['psi6_sigma']:.4f}",
+                  flush=True)
+    return rows
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
@@ -210,6 +249,8 @@ def main() -> None:
         data["mesh"] = mesh_map(args.quick)
     if "nonlinear" in args.parts:
         data["nonlinear"] = nonlinearity(args.quick)
+    if "melting_dt" in args.parts:
+        data["melting_dt"] = dt_near_melting(args.quick)
     data["wall_s"] = data.get("wall_s", 0.0) * merge + time.perf_counter() - t0
     RAW.write_text(json.dumps(data, indent=1))
     report(data)
@@ -274,6 +315,13 @@ def report(data: dict) -> None:
     for r in data["nonlinear"]:
         lines.append(f"| {r['model']} | {r['f']:g}{' (f_ref)' if not r['paired'] else ''} | "
                      f"{r['ratio']:.4f} +- {r['sigma']:.4f} |")
+    if "melting_dt" in data:
+        lines += ["", "Time-step error near melting (nonlinear regime; Euler, N = 256, 6 seeds, "
+                  "100 time units burn-in + 1000 sampled):", "",
+                  "| model | f | dt | <u^2> | Psi_6 |", "|---|---:|---:|---:|---:|"]
+        for r in data["melting_dt"]:
+            lines.append(f"| {r['model']} | {r['f']:g} | {r['dt']:g} | {r['u2']:.4e} +- "
+                         f"{r['u2_sigma']:.1e} | {r['psi6']:.4f} +- {r['psi6_sigma']:.4f} |")
     write_section("stability", "\n".join(lines))
     figure(data, FIGURE)
     print("\n".join(lines))
