@@ -1,11 +1,13 @@
 """Benchmark of the analysis layer at N = 16384 and 65536, each next to a baseline run in the
 same process (issue 3 targets for N = 65536 on 2 cores: S(q) to |q| = 5 <= 1 s, C(r) to L/2
-<= 5 s, psi_6 with neighbours <= 1 s, MSD of 1000 frames <= 2 s).
+<= 5 s, psi_6 with neighbours <= 0.5 s on a crystal and on a liquid (issue 13.5), MSD of 1000
+frames <= 2 s).
 
 Baselines: the direct O(N M) sum for S(q) and the direct O(N^2) pair sum for C(r) (NumPy,
 timed on a subset of wavevectors / rows and scaled linearly: both are exactly linear in that
-count), freud (``Voronoi`` + ``Hexatic``; ``CorrelationFunction``) where installed, and a
-NumPy per-lag MSD (timed on a few lags, scaled to the same lag count).
+count), for psi_6 the Qhull triangulation it replaced (``tests/analysis/qhull_reference.py``),
+freud (``Voronoi`` + ``Hexatic``; ``CorrelationFunction``) where installed, and a NumPy per-lag
+MSD (timed on a few lags, scaled to the same lag count).
 
 Run: ``python benchmarks/analysis.py [--quick]`` (``--quick``: N = 16384 only, for a smoke
 test). Prints the table and rewrites the ``analysis`` section of ``benchmarks/RESULTS.md``.
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "analysis"))
 
 from _results import machine, median_time, write_section  # noqa: E402
 
@@ -34,7 +37,7 @@ from openactive.analysis import (  # noqa: E402
     structure_factor,
 )
 from openactive.analysis._fft import n_threads  # noqa: E402
-from openactive.particles.initial import lattice_spacing, triangular_lattice  # noqa: E402
+from openactive.crystal import lattice_spacing, triangular_lattice  # noqa: E402
 
 try:
     import freud
@@ -139,19 +142,34 @@ class Correlation:
 
 
 class Hexatic:
-    """psi_6 and z from the periodic Voronoi neighbours: ours vs freud."""
+    """psi_6 and z from the periodic Voronoi neighbours: our Numba Voronoi kernel vs the Qhull
+    triangulation it replaced (tests/analysis/qhull_reference.py) and freud."""
 
-    name = "psi_6 + neighbours"
+    def __init__(self, kind: str = "crystal") -> None:
+        self.kind = kind
+        self.name = f"psi_6 + neighbours, {kind}"
 
     def setup(self, n_side):
         self.r, self.box = crystal(n_side)
+        if self.kind == "liquid":  # uniformly random points, the hard case for Qhull
+            rng = np.random.default_rng(1)
+            self.r = rng.uniform(0.0, 1.0, self.r.shape) * np.array(self.box)
 
     def time_ours(self):
         hexatic(self.r, self.box)
 
     def time_baseline(self):
+        import qhull_reference
+
+        psi, z = hexatic(self.r, self.box)
+        psi_ref, z_ref = qhull_reference.hexatic(self.r, self.box)
+        self.same = bool(np.array_equal(z, z_ref)) and float(np.abs(psi - psi_ref).max())
+        return median_time(lambda: qhull_reference.hexatic(self.r, self.box), 3), \
+            "Qhull triangulation (previous)"
+
+    def time_freud(self):
         if freud is None:
-            return None, "freud (not installed)"
+            return None
         fbox = freud.box.Box(self.box[0], self.box[1], is2D=True)
         pts = np.zeros((len(self.r), 3))
         pts[:, :2] = np.mod(self.r, self.box) - 0.5 * np.array(self.box)
@@ -162,7 +180,7 @@ class Hexatic:
             freud.order.Hexatic(k=6).compute((fbox, pts), neighbors=voro.nlist)
 
         run()
-        return median_time(run, 3), "freud Voronoi + Hexatic"
+        return median_time(run, 3)
 
     def size(self):
         return ""
@@ -227,7 +245,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for side in sides:
         N = side * side
-        for bench in (StructureFactor(), Correlation(), Hexatic(), MSD()):
+        for bench in (StructureFactor(), Correlation(), Hexatic("crystal"), Hexatic("liquid"),
+                      MSD()):
             bench.setup(side)
             bench.time_ours()  # warm-up (JIT, plans, caches)
             repeats = 3 if not isinstance(bench, MSD | Correlation) else 2
@@ -240,6 +259,12 @@ def main(argv: list[str] | None = None) -> int:
                 tf = bench.time_freud()
                 if tf is not None:
                     note += f"; freud CorrelationFunction {tf:.2f} s ({tf / ours:.1f}x)"
+            if isinstance(bench, Hexatic):
+                note += ("same z, psi_6 within " f"{bench.same:.1e}" if bench.same is not False
+                         else "DIFFERENT neighbours")
+                tf = bench.time_freud()
+                if tf is not None:
+                    note += f"; freud Voronoi + Hexatic {tf:.2f} s ({tf / ours:.1f}x)"
             if isinstance(bench, MSD):
                 note += f"; F_s same lags {bench.time_fs():.2f} s"
                 del bench.traj
@@ -252,14 +277,16 @@ def main(argv: list[str] | None = None) -> int:
 
     table = "\n".join(
         [
-            "## Analysis (issue 3)",
+            "## Analysis (issues 3, 13.5)",
             "",
             f"Machine: {machine()}; {n_threads()} threads for FFTW/finufft/Numba; 1-min load "
             f"average {load_start:.1f} at the start and {os.getloadavg()[0]:.1f} at the end "
             "(a load above 0 means other jobs shared the 2 cores, and the times of the "
             "parallel kernels grow with it). Times are medians [s] in one process; ratios = "
-            "baseline / ours. Targets at N = 65536: S(q) <= 1 s, C(r) <= 5 s, psi_6 <= 1 s, "
-            "MSD of 1000 frames <= 2 s.",
+            "baseline / ours. Targets at N = 65536: S(q) <= 1 s, C(r) <= 5 s, psi_6 <= 0.5 s "
+            "on a crystal and on a liquid (issue 13.5), MSD of 1000 frames <= 2 s. psi_6 "
+            "runs a Numba half-plane-clipping Voronoi kernel; its baseline is the Qhull "
+            "triangulation of a padded periodic copy it replaced (same neighbours).",
             "",
             "| measurement | N | ours [s] | baseline | baseline [s] | speed-up | notes |",
             "|---|---|---|---|---|---|---|",
