@@ -36,20 +36,30 @@ from openactive.vertex.mesh import MAX_SIDES, Mesh, describe_check, lattice_spac
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.scene import Scene
 
-PARALLEL_MIN_CELLS = 4096
-"""With ``parallel=None`` the threaded kernels are used from this many cells up.
+PARALLEL_MIN_CELLS = 16384
+"""With ``parallel=None`` the threaded kernel is used from this many cells up (and only with
+more than one Numba thread); below, the serial one. Pass ``parallel=`` to override.
 
-Threads pay only when the cores are free: with GNU OpenMP's default spinning waits a step can
-become 10x slower when another process holds a core; ``OMP_WAIT_POLICY=PASSIVE`` (set before
-the first parallel call) avoids that, or pass ``parallel=False``.
+Derived from ``benchmarks/vertex.py`` on 2 cores (``benchmarks/RESULTS.md``): at N = 108, the
+study's size, the threaded kernel is 2x slower (its three parallel regions per step cost more
+than the step itself), at N <= 4096 it is no faster, and from about 16384 cells on it gains,
+and only when both cores are free. The serial kernel has the helper thread that draws normals,
+which takes the threaded kernel's place on the second core. Threads pay only when the cores
+are free: with GNU OpenMP's default spinning waits a step can become 10x slower when another
+process holds a core; ``OMP_WAIT_POLICY=PASSIVE`` (set before the first parallel call) avoids
+that.
 """
 
 _NOISE_BLOCK = 1 << 16
 """Normals drawn per block (512 KiB: the block being read stays in cache)."""
 
 _MIN_BLOCKS = 4
-"""A call is cut into at least this many blocks (when it has as many steps), so that drawing
-the normals overlaps with the kernel for most of it."""
+"""A call is cut into at least this many blocks, so that drawing the normals overlaps with the
+kernel for most of it, ..."""
+
+_MIN_NOISE = 1 << 14
+"""... unless that makes a block smaller than this many normals (the hand-over to the helper
+thread costs tens of microseconds)."""
 
 _PREFETCH: list[ThreadPoolExecutor] = []
 
@@ -495,7 +505,8 @@ class VertexEngine:
             width = self.n_edges if self._f != 0.0 else 0
         else:
             width = self.n_vertices
-        size = max(1, min(_NOISE_BLOCK // max(width, 1), -(-n // _MIN_BLOCKS)))
+        w = max(width, 1)
+        size = max(1, min(_NOISE_BLOCK // w, max(-(-n // _MIN_BLOCKS), -(-_MIN_NOISE // w))))
         blocks = [size] * (n // size)
         if n % size:
             blocks.append(n % size)
