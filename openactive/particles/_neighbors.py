@@ -81,6 +81,18 @@ def _moved_body(x, y, x0, y0, Lx, Ly, limit2):  # pragma: no cover
     return moved
 
 
+@numba.njit(cache=True)
+def mark_dirty(changed, start, neighbours, dirty):  # pragma: no cover - numba
+    """dirty[i] = 1 where disk i or one of its list neighbours changed cell (the list is
+    symmetric, so each changed disk marks its own row and its neighbours' rows)."""
+    dirty[:] = 0
+    for j in range(changed.shape[0]):
+        if changed[j] != 0:
+            dirty[j] = 1
+            for p in range(start[j], start[j + 1]):
+                dirty[neighbours[p]] = 1
+
+
 @numba.njit(cache=True, inline="always")
 def _dist2(dx, dy, Lx, Ly):  # pragma: no cover - numba
     dx -= Lx * np.rint(dx / Lx)
@@ -125,8 +137,15 @@ class VerletList:
 
     Attributes:
         start, neighbours: the CSR list (row i is ``neighbours[start[i]:start[i + 1]]``).
-        scratch_*: one slot per list entry, free for a kernel to use row by row (threads
-            never share a row), so a force pass allocates nothing.
+        order_*: one slot per list entry, for the force pass to keep each row in its
+            summation order (``order_index``, ``order_key`` the cell offset, ``order_shift``
+            the periodic image as a code 0..8; the first ``order_length[i]`` slots of row i),
+            rewritten by the pass only for rows where a disk changed cell (threads never share
+            a row).
+        cell: (N,) each disk's cell of the summation-order grid at the last pass (-1: none).
+        changed: (N,) uint8, whether that cell changed at the last pass; ``dirty``: (N,) uint8,
+            the rows to reorder (:func:`mark_dirty`).
+        ordered: False after a build, until a pass has ordered every row.
         builds: how many times the list was built (for tests and benchmarks).
     """
 
@@ -149,17 +168,20 @@ class VerletList:
         self.start = np.zeros(self.n + 1, dtype=np.int64)
         self.neighbours = np.empty(0, dtype=np.int64)
         self._grow(0)
+        self.order_length = np.zeros(self.n, dtype=np.int64)
+        self.cell = np.full(self.n, -1, dtype=np.int64)
+        self.changed = np.ones(self.n, dtype=np.uint8)
+        self.dirty = np.ones(self.n, dtype=np.uint8)
+        self.ordered = False
         self.builds = 0
         self._valid = False
 
     def _grow(self, size: int) -> None:
-        """(Re)allocate the list and the per-entry scratch rows the force pass writes
-        (``scratch_index``, ``scratch_key``, ``scratch_dx``, ``scratch_dy``)."""
-        self.neighbours = np.empty(size, dtype=np.int64)
-        self.scratch_index = np.empty(size, dtype=np.int64)
-        self.scratch_key = np.empty(size, dtype=np.int64)
-        self.scratch_dx = np.empty(size)
-        self.scratch_dy = np.empty(size)
+        """(Re)allocate the list and its per-entry ordering slots (see the class docstring)."""
+        self.neighbours = np.empty(size, dtype=np.int32)
+        self.order_index = np.empty(size, dtype=np.int32)
+        self.order_key = np.empty(size, dtype=np.int8)
+        self.order_shift = np.empty(size, dtype=np.int8)
 
     def update(self, x: np.ndarray, y: np.ndarray) -> bool:
         """Rebuild the list if some disk at wrapped ``(x, y)`` moved more than skin/2 since the
@@ -191,3 +213,4 @@ class VerletList:
         self.y0[:] = y
         self.builds += 1
         self._valid = True
+        self.ordered = False

@@ -146,14 +146,20 @@ class FusedDiskForce:
         b = self._buffers(n)
         parallel = n >= PARALLEL_MIN_N
         ncx, ncy = int(Lx / rc), int(Ly / rc)  # the cells that fix each disk's summation order
-        _prepare[parallel](pos, Lx, Ly, ncx, ncy, b.x, b.y, b.cos, b.sin, b.cx, b.cy)
         nl = self.neighbour_list(n, active)
+        _prepare[parallel](pos, Lx, Ly, ncx, ncy, b.x, b.y, b.cos, b.sin, b.cx, b.cy, nl.cell,
+                           nl.changed)
         nl.update(b.x, b.y)
+        if nl.ordered:
+            _neighbors.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
+        else:
+            nl.dirty[:] = 1
         energy = _pass[parallel](b.x, b.y, b.cos, b.sin, b.cx, b.cy, ncx, ncy,
-                                 ncx < 3 or ncy < 3, nl.start, nl.neighbours,
-                                 nl.scratch_index, nl.scratch_key, nl.scratch_dx,
-                                 nl.scratch_dy, Lx, Ly, self.D, k, self.pair_energy, f_pair,
+                                 ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
+                                 nl.order_length, nl.order_index, nl.order_key,
+                                 nl.order_shift, Lx, Ly, self.D, k, self.pair_energy, f_pair,
                                  f_self, self.Dp, rc, out, b.energy)
+        nl.ordered = True
         return energy, out
 
 
@@ -176,23 +182,28 @@ def _pair(dx, dy, D, k, c, f, Dp, ci, si, cj, sj):  # pragma: no cover - numba
     fx = 0.0
     fy = 0.0
     e = 0.0
-    if k != 0.0 and r2 < D * D:
-        r = math.sqrt(r2)
+    repel = k != 0.0 and r2 < D * D
+    drive = f != 0.0 and r2 < Dp * Dp
+    if not (repel or drive):
+        return fx, fy, e
+    r = math.sqrt(r2)  # once for both terms
+    if repel:
         # U = c k (D - r)^2 pushes i away from j: -dU/dr_i = -2 c k (D - r) d / r
         g = 2.0 * c * k * (D - r) / r
         fx -= g * dx
         fy -= g * dy
         e = c * k * (D - r) * (D - r)
-    if f != 0.0 and r2 < Dp * Dp:
-        b = f * (1.0 - math.sqrt(r2) / Dp)
+    if drive:
+        b = f * (1.0 - r / Dp)
         fx += b * (ci - cj)
         fy += b * (si - sj)
     return fx, fy, e
 
 
-def _prepare_body(pos, Lx, Ly, ncx, ncy, x, y, cth, sth, cx, cy):  # pragma: no cover
-    """Wrap the positions into [0, L), cos and sin of theta (= z), and each disk's cell of
-    the summation-order grid (ncx x ncy cells, unused if fewer than 3 per side)."""
+def _prepare_body(pos, Lx, Ly, ncx, ncy, x, y, cth, sth, cx, cy, cell, changed):  # pragma: no cover
+    """Wrap the positions into [0, L), cos and sin of theta (= z), each disk's cell of the
+    summation-order grid (ncx x ncy cells, unused if fewer than 3 per side), and whether that
+    cell differs from ``cell`` (which is then updated)."""
     sx = ncx / Lx
     sy = ncy / Ly
     for i in numba.prange(pos.shape[0]):
@@ -202,19 +213,26 @@ def _prepare_body(pos, Lx, Ly, ncx, ncy, x, y, cth, sth, cx, cy):  # pragma: no 
         y[i] = yi
         cth[i] = math.cos(pos[i, 2])
         sth[i] = math.sin(pos[i, 2])
-        cx[i] = min(int(xi * sx), ncx - 1)
-        cy[i] = min(int(yi * sy), ncy - 1)
+        a = min(int(xi * sx), ncx - 1)
+        b = min(int(yi * sy), ncy - 1)
+        cx[i] = a
+        cy[i] = b
+        c = b * ncx + a
+        changed[i] = c != cell[i]
+        cell[i] = c
 
 
-def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, sidx, skey, sdx, sdy,
-               Lx, Ly, D, k, c, f, f_self, Dp, rc, out, energy):  # pragma: no cover
+def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, olen, oidx,
+               okey, oshift, Lx, Ly, D, k, c, f, f_self, Dp, rc, out, energy):  # pragma: no cover
     """Sum of pair forces on every disk over its Verlet row, plus f_self u(theta).
 
     Each disk sums its contributing pairs (r < rc) in cell-list order: by the offset
     (oy, ox) in {-1, 0, 1}^2 of the other disk's cell (cells >= rc), then by index; the other
-    disk's image is the one in that cell, so dx = (x_j + shift) - x_i. In boxes with fewer than
-    3 such cells per side: all pairs in index order, dx = x_j - x_i - L rint((x_j - x_i)/L).
-    Each disk writes only its own row of the scratch arrays (no write races)."""
+    disk's image is the one in that cell, so dx = (x_j + shift) - x_i. That order (with the
+    shifts, coded 3 (sy + 1) + sx + 1 for shift (sx Lx, sy Ly)) is kept per row in ``o*`` and
+    redone only for the ``dirty`` rows (where a disk changed cell; all after a build).
+    In boxes with fewer than 3 such cells per side: all pairs in index order,
+    dx = x_j - x_i - L rint((x_j - x_i)/L). Each disk writes only its own row (no races)."""
     n = x.shape[0]
     rc2 = rc * rc
     for i in numba.prange(n):
@@ -222,12 +240,14 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, sidx, ske
         ay = 0.0
         ci = cth[i]
         si = sth[i]
+        xi = x[i]
+        yi = y[i]
         if small:
             ei = 0.0
             for p in range(start[i], start[i + 1]):
                 j = nbrs[p]
-                dx = x[j] - x[i]
-                dy = y[j] - y[i]
+                dx = x[j] - xi
+                dy = y[j] - yi
                 dx -= Lx * np.rint(dx / Lx)
                 dy -= Ly * np.rint(dy / Ly)
                 fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, ci, si, cth[j], sth[j])
@@ -237,56 +257,57 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, sidx, ske
             energy[i] = ei
         else:
             a = start[i]
-            m = a
-            cxi = ccx[i]
-            cyi = ccy[i]
-            for p in range(a, start[i + 1]):
-                j = nbrs[p]
-                ox = ccx[j] - cxi
-                shx = 0.0
-                if ox > 1:
-                    ox -= ncx
-                    shx = -Lx
-                elif ox < -1:
-                    ox += ncx
-                    shx = Lx
-                if ox > 1 or ox < -1:
-                    continue
-                oy = ccy[j] - cyi
-                shy = 0.0
-                if oy > 1:
-                    oy -= ncy
-                    shy = -Ly
-                elif oy < -1:
-                    oy += ncy
-                    shy = Ly
-                if oy > 1 or oy < -1:
-                    continue
-                dx = x[j] + shx - x[i]
-                dy = y[j] + shy - y[i]
-                if dx * dx + dy * dy >= rc2:
-                    continue  # contributes exactly 0
-                key = 3 * (oy + 1) + ox + 1
-                # stable insertion by key (rows are sorted by index, so ties keep index order)
-                q = m
-                while q > a and skey[q - 1] > key:
-                    skey[q] = skey[q - 1]
-                    sidx[q] = sidx[q - 1]
-                    sdx[q] = sdx[q - 1]
-                    sdy[q] = sdy[q - 1]
-                    q -= 1
-                skey[q] = key
-                sidx[q] = j
-                sdx[q] = dx
-                sdy[q] = dy
-                m += 1
+            if dirty[i] != 0:
+                m = a
+                cxi = ccx[i]
+                cyi = ccy[i]
+                for p in range(a, start[i + 1]):
+                    j = nbrs[p]
+                    ox = ccx[j] - cxi
+                    sx = 0
+                    if ox > 1:
+                        ox -= ncx
+                        sx = -1
+                    elif ox < -1:
+                        ox += ncx
+                        sx = 1
+                    if ox > 1 or ox < -1:
+                        continue  # not a neighbour cell: cannot be within rc
+                    oy = ccy[j] - cyi
+                    sy = 0
+                    if oy > 1:
+                        oy -= ncy
+                        sy = -1
+                    elif oy < -1:
+                        oy += ncy
+                        sy = 1
+                    if oy > 1 or oy < -1:
+                        continue
+                    key = 3 * (oy + 1) + ox + 1
+                    # stable insertion by key (rows are sorted by index: ties keep index order)
+                    q = m
+                    while q > a and okey[q - 1] > key:
+                        okey[q] = okey[q - 1]
+                        oidx[q] = oidx[q - 1]
+                        oshift[q] = oshift[q - 1]
+                        q -= 1
+                    okey[q] = key
+                    oidx[q] = j
+                    oshift[q] = 3 * (sy + 1) + sx + 1
+                    m += 1
+                olen[i] = m - a
             ei = 0.0
-            for q in range(a, m):
-                j = sidx[q]
-                fx, fy, e = _pair(sdx[q], sdy[q], D, k, c, f, Dp, ci, si, cth[j], sth[j])
-                ax += fx
-                ay += fy
-                ei += e
+            for q in range(a, a + olen[i]):
+                j = oidx[q]
+                code = oshift[q]
+                # (code % 3 - 1) Lx is exactly -Lx, 0.0 or Lx: the same sums as a cell list
+                dx = x[j] + (code % 3 - 1) * Lx - xi
+                dy = y[j] + (code // 3 - 1) * Ly - yi
+                if dx * dx + dy * dy < rc2:  # the others contribute exactly 0
+                    fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, ci, si, cth[j], sth[j])
+                    ax += fx
+                    ay += fy
+                    ei += e
             energy[i] = 0.5 * ei
         out[i, 0] = ax + f_self * ci
         out[i, 1] = ay + f_self * si

@@ -168,3 +168,22 @@ def test_openmm_call_reuses_its_buffers_and_the_force_still_pickles():
     assert fused._forces(np.column_stack([pos, theta]), True, True, out)[1] is out
     clone = pickle.loads(pickle.dumps(fused))
     np.testing.assert_array_equal(clone.evaluate(pos, theta)[1], fused.evaluate(pos, theta)[1])
+
+
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_verlet_pass_does_not_depend_on_its_history(model):
+    """Along small moves (disks change cell between rebuilds, so rows are reordered one by one)
+    the pass equals, bit for bit, a fresh force object (no list yet) at the same positions:
+    each disk's summation order depends on the positions alone."""
+    force, pos, box, rng = moving_force(model, seed=13)
+    theta = rng.uniform(0.0, 2 * np.pi, len(pos))
+    pos = pos + rng.normal(0.0, 0.2, pos.shape)
+    nl = force.neighbour_list(len(pos), True)
+    changed = 0
+    for _ in range(40):
+        pos = pos + rng.normal(0.0, 0.01, pos.shape)
+        got = force.evaluate(pos, theta)[1]
+        changed += int(nl.changed.sum())
+        fresh = moving_force(model)[0].evaluate(pos, theta)[1]
+        np.testing.assert_array_equal(got, fresh)
+    assert nl.builds < 40 and changed > 0  # reused lists, and reordered rows, were exercised
