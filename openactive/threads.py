@@ -20,6 +20,8 @@ Example:
     1
     >>> threads.current()
     1
+    >>> threads.configure(None) == min(threads.available(), numba.config.NUMBA_NUM_THREADS)
+    True
 """
 
 from __future__ import annotations

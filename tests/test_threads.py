@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import doctest
 import threading
 
 import numba
@@ -93,3 +94,9 @@ def test_fft_backends_receive_the_setting(monkeypatch):
     a = rng.normal(size=(4, 16)) + 0j
     np.testing.assert_allclose(_fft.fft(a), np.fft.fft(a), atol=1e-12)
     assert got == {"finufft": 1, "pyfftw": 1}
+
+
+def test_docstring_example():
+    result = doctest.testmod(threads, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
+    assert threads.current() == min(threads.available(), numba.config.NUMBA_NUM_THREADS)

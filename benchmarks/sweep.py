@@ -1,0 +1,135 @@
+"""Sweep throughput: how to split the cores between runs (``openactive sweep``'s default).
+
+    python benchmarks/sweep.py [--repeats 3]
+
+Times the same grid on a LocalCluster of 2 single-threaded workers (2 runs side by side, 1
+thread each) and of 1 worker whose runs use 2 threads, interleaved, median of the repeats; and
+one run's throughput on one core per model (the cost estimate of ``openactive sweep
+--dry-run``, ``openactive.sweep.spec.THROUGHPUT``). Writes the ``sweep`` section of RESULTS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _results import machine, write_section  # noqa: E402
+
+import openactive  # noqa: E402
+from openactive import threads  # noqa: E402
+from openactive.sweep import Sweep  # noqa: E402
+
+GRIDS = {
+    "4 x pabp N=1024, 2000 steps": ({"model": "pabp", "n_x": 32, "n_y": 32, "f": 0.05,
+                                     "steps": 2000, "output_every": 200,
+                                     "checkpoint_every": 1000}, [1, 2, 3, 4]),
+    "2 x pabp N=16384, 300 steps": ({"model": "pabp", "n_x": 128, "n_y": 128, "f": 0.05,
+                                     "steps": 300, "output_every": 100,
+                                     "checkpoint_every": 300}, [1, 2]),
+}
+ANALYSIS = {"what": ["structure", "spectrum", "order"], "figures": False}
+MODELS = {
+    "abp": {"model": "abp", "n_x": 32, "n_y": 32},
+    "pabp": {"model": "pabp", "n_x": 32, "n_y": 32},
+    "jtvm": {"model": "jtvm", "n_x": 32, "n_y": 32},
+    "spvm": {"model": "spvm", "n_x": 32, "n_y": 32},
+    "lattice": {"model": "lattice", "n_x": 32, "n_y": 32},
+}
+
+
+def time_grid(client, scene: dict, seeds: list[int], root: Path) -> float:
+    out = Path(tempfile.mkdtemp(dir=root))
+    spec = {"scene": scene, "grid": {"seed": seeds}, "analysis": ANALYSIS}
+    t0 = time.perf_counter()
+    result = Sweep(spec, out, scheduler=client, progress=False).run()
+    seconds = time.perf_counter() - t0
+    assert result.ok, result.failed
+    shutil.rmtree(out)
+    return seconds
+
+
+def run_throughput(keys: dict, steps: int = 2000) -> float:
+    """particle-steps/s of one run on one thread (no output, after a warm-up)."""
+    threads.configure(1)
+    sim = openactive.Simulation(openactive.Scene(**keys, threads=1, steps=steps))
+    sim.run(50)
+    t0 = time.perf_counter()
+    sim.run(steps)
+    return steps * sim.scene.n / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    from distributed import Client, LocalCluster
+
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args()
+    cores = threads.available()
+    load0 = os.getloadavg()[0]
+    root = Path(tempfile.mkdtemp(prefix="sweep-bench-"))
+    configs = {f"{cores} workers x 1 thread": cores, f"1 worker x {cores} threads": 1}
+    clusters = {name: LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
+                for name, w in configs.items()}
+    clients = {name: Client(c) for name, c in clusters.items()}
+    times: dict[tuple[str, str], list[float]] = {}
+    try:
+        for name, client in clients.items():  # warm-up: imports, JIT, first contexts
+            time_grid(client, {**GRIDS[next(iter(GRIDS))][0], "steps": 20}, [1, 2], root)
+        for _ in range(args.repeats):
+            for grid, (scene, seeds) in GRIDS.items():
+                for name, client in clients.items():
+                    times.setdefault((grid, name), []).append(
+                        time_grid(client, scene, seeds, root))
+    finally:
+        for c in clients.values():
+            c.close()
+        for c in clusters.values():
+            c.close()
+        shutil.rmtree(root, ignore_errors=True)
+    rates = {m: run_throughput(k) for m, k in MODELS.items()}
+    threads.configure(None)
+    load1 = os.getloadavg()[0]
+
+    rows = ["| grid | layout | wall [s] (median) | all repeats [s] | vs first layout |",
+            "|---|---|---:|---|---:|"]
+    names = list(configs)
+    for grid in GRIDS:
+        base = statistics.median(times[(grid, names[0])])
+        for name in names:
+            t = times[(grid, name)]
+            med = statistics.median(t)
+            rows.append(f"| {grid} | {name} | {med:.2f} | {', '.join(f'{x:.2f}' for x in t)} "
+                        f"| {med / base:.2f} |")
+    rate_rows = ["| model (N = 1024, 1 thread) | particle-steps/s |", "|---|---:|"]
+    rate_rows += [f"| {m} | {r:.3g} |" for m, r in rates.items()]
+    text = "\n".join([
+        "## Sweeps: runs side by side or threads per run (`benchmarks/sweep.py`)",
+        "",
+        f"{machine()}; {args.repeats} repeats, interleaved; 1-min load average {load0:.2f} at "
+        f"the start and {load1:.2f} at the end (the machine was shared with other jobs, so "
+        "absolute times are noisy; compare the layouts within a row group). Each grid runs "
+        "with its analysis (structure, spectrum, order) on an already started LocalCluster.",
+        "",
+        *rows,
+        "",
+        "One run's throughput on one thread, the basis of `openactive sweep --dry-run`'s "
+        "estimate (`openactive.sweep.spec.THROUGHPUT`):",
+        "",
+        *rate_rows,
+    ])
+    print(text)
+    write_section("sweep", text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,412 @@
+"""Run a sweep on Dask: every point one task, on a ``distributed.LocalCluster`` of this machine
+or on an existing cluster (``scheduler=ADDRESS``), with run directories on a shared path.
+
+Per task (:func:`run_point`, on a worker): set the run's threads (:mod:`openactive.threads`),
+run the scene fresh or resume it from its checkpoint (``Simulation.resume``), analyse it
+(``analyze_run``), and write ``RUN/sweep.json``, the run's row of ``results.csv``. A run with
+that file is finished and is skipped next time; any other run is resumed, so an interrupted
+sweep started again ends with the results of an uninterrupted one. A failing run returns its
+message and the other runs go on.
+
+Threads: by default a LocalCluster of one single-threaded worker process per core, and one
+thread per run (processes, because OpenMM and Numba hold the GIL in long calls; one thread per
+run because small runs scale badly with threads, so that many runs side by side finish a grid
+sooner: see the sweep section of ``benchmarks/RESULTS.md``). On an existing cluster a run gets
+``cores // task slots`` of its host. A scene's own ``threads`` key wins over both.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+import uuid
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+from urllib.parse import urlparse
+
+from openactive import threads as _threads
+from openactive.atomic import atomic_write_json
+from openactive.sweep import results as _results
+from openactive.sweep.progress import Progress
+from openactive.sweep.spec import Point, SweepSpec
+
+ROW_FILE = "sweep.json"
+CHECKPOINT = "checkpoint.npz"
+#: How long a run waits for another process's lock on its directory [s].
+LOCK_WAIT_S = 60.0
+
+
+# ------------------------------------------------------------------------------- one run
+def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
+              threads_by_host: Mapping[str, int] | None, what: list[str] | None,
+              figures: bool) -> dict[str, Any]:
+    """Run (or resume) one point, analyse it, and return its row (also ``RUN/sweep.json``).
+
+    Args:
+        directory: the run directory (on a path the workers share).
+        scene: the point's scene keys.
+        row: the row's grid values, name, model, N, steps (filled in with the results).
+        threads_by_host: threads per run by worker host (None: all cores); ignored when the
+            scene sets ``threads``.
+        what: analyses (None: the pipeline's default). figures: per-run analysis figures.
+
+    Returns:
+        The row: ``status`` ``"completed"`` with the summary scalars, or ``"failed"`` with
+        ``message``. Never raises for a failing run.
+    """
+    from openactive.scene import Scene
+    from openactive.simulation import Simulation
+    from openactive.sweep._pipeline import analyze_run
+
+    t0 = time.perf_counter()
+    out = dict(row)
+    d = Path(directory)
+    try:
+        keys = dict(scene)
+        if "threads" not in keys:
+            keys["threads"] = _threads_here(threads_by_host)
+        out["threads"] = _threads.configure(keys["threads"])
+        point = Scene.from_dict(keys)
+        _wait_until_unlocked(d, LOCK_WAIT_S)
+        if (d / CHECKPOINT).is_file():
+            _check_same_scene(d, point)
+            sim = Simulation.resume(d)
+        else:
+            if d.exists():  # an interrupted start left no checkpoint: nothing to resume
+                shutil.rmtree(d)
+            sim = Simulation(point, output=d)
+        with sim:  # releases the run directory's lock when done
+            sim.run()
+        summary = analyze_run(d, what=what, progress=False, figures=figures)
+    except Exception as exc:  # noqa: BLE001 - a failing point is reported, never fatal
+        out.update(status="failed", message=f"{type(exc).__name__}: {exc}",
+                   seconds=time.perf_counter() - t0)
+        return out
+    for name in _results.SCALARS:
+        value = summary.get(name)
+        out[name] = float(value) if isinstance(value, (int, float)) else None
+    out.update(status="completed", message=None, seconds=time.perf_counter() - t0)
+    atomic_write_json(d / ROW_FILE, {"scene": scene, "row": out})
+    return out
+
+
+def finished_row(directory: str | Path, scene: dict[str, Any]) -> dict[str, Any] | None:
+    """The stored row of a finished run of ``scene`` in ``directory``, or None."""
+    try:
+        stored = json.loads((Path(directory) / ROW_FILE).read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    if not isinstance(stored, dict) or stored.get("scene") != scene:
+        return None
+    return stored.get("row")
+
+
+def _wait_until_unlocked(directory: Path, timeout: float) -> None:
+    """Wait up to ``timeout`` [s] for another process's lock on the run directory to go (the
+    workers of a sweep killed a moment ago may still be exiting); past it, the run reports
+    the directory as in use."""
+    import fcntl
+
+    from openactive.run_directory import LOCK
+
+    path = directory / LOCK
+    if not path.is_file():
+        return
+    deadline = time.monotonic() + timeout
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    return
+                time.sleep(0.2)
+                continue
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            return
+    finally:
+        os.close(fd)
+
+
+def _check_same_scene(directory: Path, scene) -> None:
+    """A checkpoint of another scene (the sweep file changed) is an error, not a resume."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # pragma: no cover
+        import tomli as tomllib
+    try:
+        stored = tomllib.loads((directory / "scene.toml").read_text())
+    except (OSError, tomllib.TOMLDecodeError):
+        return
+    want = scene.resolved()
+    differ = sorted(k for k in set(stored) | set(want)
+                    if k != "threads" and stored.get(k) != want.get(k))
+    if differ:
+        raise ValueError(f"{str(directory)!r} holds a run of another scene (keys "
+                         f"{', '.join(differ)} differ: {[stored.get(k) for k in differ]} there, "
+                         f"{[want.get(k) for k in differ]} here); remove the directory to "
+                         "start that point again")
+
+
+def _threads_here(threads_by_host: Mapping[str, int] | None) -> int | None:
+    if not threads_by_host:
+        return None
+    try:
+        from distributed import get_worker
+
+        host = urlparse(get_worker().address).hostname
+    except (ImportError, ValueError):
+        return None
+    return threads_by_host.get(host)
+
+
+def _worker_slots(dask_worker) -> tuple[str, int, int]:
+    """(host, task slots, cores) of one worker (run on each worker by ``Client.run``)."""
+    return urlparse(dask_worker.address).hostname, int(dask_worker.state.nthreads), \
+        _threads.available()
+
+
+def threads_per_host(client) -> dict[str, int]:
+    """Threads per run on each host of a cluster: its cores // its workers' task slots."""
+    slots: dict[str, int] = {}
+    cores: dict[str, int] = {}
+    for host, n, c in client.run(_worker_slots).values():
+        slots[host] = slots.get(host, 0) + n
+        cores[host] = max(cores.get(host, 1), c)
+    return {h: max(1, cores[h] // slots[h]) for h in slots}
+
+
+# ------------------------------------------------------------------------------- the sweep
+@dataclass
+class SweepResult:
+    """What a sweep wrote.
+
+    Attributes:
+        rows: one per point (the rows of ``results.csv``), in the points' order.
+        means: means and standard errors over seeds (``means.csv``).
+        failed: the rows of the failed points (``failed.json``).
+        skipped: names of the points finished before this sweep started.
+        directory: the sweep directory. figures: the PNGs written.
+    """
+
+    rows: list[dict[str, Any]]
+    means: list[dict[str, Any]]
+    failed: list[dict[str, Any]]
+    skipped: list[str]
+    directory: Path
+    figures: list[Path]
+
+    @property
+    def ok(self) -> bool:
+        """True if no point failed."""
+        return not self.failed
+
+
+class Sweep:
+    """A grid of runs on Dask (see :mod:`openactive.sweep` and ``openactive sweep``).
+
+    Args:
+        spec: a sweep file path, its parsed tables (a dict), or a :class:`SweepSpec`.
+        output: the sweep directory: one run directory per point, ``results.csv``,
+            ``means.csv``, ``failed.json`` and the figures.
+        workers: worker processes of the LocalCluster (default: one per core); not with
+            ``scheduler``.
+        scheduler: the address of an existing Dask scheduler (``tcp://host:8786``) or a
+            ``distributed.Client``; the run directories must be on a path its workers share.
+        progress: draw the progress line. stream: where (default stderr).
+
+    Example:
+        >>> import openactive
+        >>> sweep = openactive.Sweep({"scene": {"model": "pabp", "n_x": 8, "n_y": 8,
+        ...                                     "steps": 100},
+        ...                           "grid": {"f": [0.02, 0.05], "seed": [1, 2]}}, "runs")
+        >>> [p.name for p in sweep.points]
+        ['f=0.02_seed=1', 'f=0.02_seed=2', 'f=0.05_seed=1', 'f=0.05_seed=2']
+    """
+
+    def __init__(self, spec: str | Path | Mapping[str, Any] | SweepSpec, output: str | Path, *,
+                 workers: int | None = None, scheduler: Any = None, progress: bool = True,
+                 stream: TextIO | None = None) -> None:
+        if isinstance(spec, SweepSpec):
+            self.spec = spec
+        elif isinstance(spec, Mapping):
+            self.spec = SweepSpec.from_dict(spec)
+        else:
+            self.spec = SweepSpec.load(spec)
+        if workers is not None:
+            if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+                raise ValueError(f"workers = {workers!r} must be an integer >= 1")
+            if scheduler is not None:
+                raise ValueError("give workers (for a LocalCluster) or scheduler (an existing "
+                                 "cluster), not both")
+        self.output = Path(output)
+        self.workers = workers
+        self.scheduler = scheduler
+        self.progress = progress
+        self.stream = stream if stream is not None else sys.stderr
+        self.points: list[Point] = self.spec.points()
+
+    def __repr__(self) -> str:
+        return (f"Sweep({str(self.spec.source or '<dict>')!r}, {str(self.output)!r}, "
+                f"workers={self.workers!r}, scheduler={self.scheduler!r})")
+
+    # ---------------------------------------------------------------------------- dry run
+    def dry_run(self) -> str:
+        """The points, their state and estimated cost, as a text table (nothing runs)."""
+        workers = self.workers or _threads.available()
+        lines = [f"{len(self.points)} points -> {self.output}/"]
+        width = max([len(p.name) for p in self.points] + [5])
+        lines.append(f"{'point':<{width}}  {'model':<7} {'N':>7} {'steps':>9} "
+                     f"{'steps x N':>11} {'est. [s]':>9}  state")
+        total_cost = total_s = 0.0
+        for p in self.points:
+            state = self._state(p)
+            if p.scene is None:
+                lines.append(f"{p.name:<{width}}  {'-':<7} {'-':>7} {'-':>9} {'-':>11} "
+                             f"{'-':>9}  invalid: {p.error}")
+                continue
+            seconds = p.estimated_seconds()
+            if state != "finished":
+                total_cost += p.cost
+                total_s += seconds
+            lines.append(f"{p.name:<{width}}  {p.model:<7} {p.n:>7} {p.steps:>9} "
+                         f"{p.cost:>11.3g} {seconds:>9.3g}  {state}")
+        lines.append(f"to run: {total_cost:.3g} particle-steps, ~{total_s:.3g} s on one core, "
+                     f"~{total_s / workers:.3g} s on {workers} workers (throughput estimate: "
+                     "openactive.sweep.spec.THROUGHPUT; analysis not included)")
+        return "\n".join(lines)
+
+    def _state(self, p: Point) -> str:
+        d = self.output / p.name
+        if p.scene is not None and finished_row(d, p.scene) is not None:
+            return "finished"
+        if (d / CHECKPOINT).is_file():
+            return "resume"
+        return "new"
+
+    # ---------------------------------------------------------------------------- run
+    def run(self) -> SweepResult:
+        """Run every unfinished point, then write the tables and figures.
+
+        Returns:
+            The :class:`SweepResult`; ``.ok`` is False if a point failed.
+        """
+        self.output.mkdir(parents=True, exist_ok=True)
+        rows: dict[str, dict[str, Any]] = {}
+        todo: list[Point] = []
+        skipped: list[str] = []
+        for p in self.points:
+            base = self._row(p)
+            if p.scene is None:
+                rows[p.name] = {**base, "status": "failed", "message": p.error}
+                continue
+            stored = finished_row(self.output / p.name, p.scene)
+            if stored is not None:
+                rows[p.name] = stored
+                skipped.append(p.name)
+            else:
+                todo.append(p)
+        bar = Progress(total=len(self.points), cost=sum(p.cost for p in todo),
+                       stream=self.stream, enabled=self.progress)
+        n_failed = sum(r["status"] != "completed" for r in rows.values())
+        bar.update(done=len(rows), skipped=len(skipped), failed=n_failed)
+        if todo:
+            for name, row in self._compute(todo, bar, len(rows), n_failed):
+                rows[name] = row
+        bar.close()
+        return self._write([rows[p.name] for p in self.points], skipped)
+
+    def _row(self, p: Point) -> dict[str, Any]:
+        return {"name": p.name, **p.params, "model": p.model, "N": p.n or None,
+                "steps": p.steps or None, "directory": str(self.output / p.name)}
+
+    def _client(self):
+        from distributed import Client, LocalCluster
+
+        if self.scheduler is not None:
+            if isinstance(self.scheduler, Client):
+                return self.scheduler, None, False
+            return Client(self.scheduler), None, True
+        import logging
+
+        cluster = LocalCluster(n_workers=self.workers or _threads.available(),
+                               threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR)
+        return Client(cluster), cluster, True
+
+    def _compute(self, todo: list[Point], bar: Progress, done: int, failed: int):
+        client, cluster, own = self._client()
+        try:
+            hosts = threads_per_host(client)
+            futures = {}
+            cost = {}
+            tag = uuid.uuid4().hex[:8]
+            for p in todo:
+                fut = client.submit(run_point, str(self.output / p.name), p.scene, self._row(p),
+                                    hosts, self.spec.what, self.spec.figures, priority=p.cost,
+                                    key=f"openactive-sweep-{tag}-{p.name}", pure=False)
+                futures[fut] = p.name
+                cost[fut] = p.cost
+            pending = set(futures)
+            cost_done = 0.0
+            last_poll = 0.0
+            running = 0
+            while pending:
+                finished = [f for f in pending if f.done()]
+                for fut in finished:
+                    pending.discard(fut)
+                    name = futures[fut]
+                    try:
+                        row = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - a lost worker, a killed task
+                        p = next(p for p in todo if p.name == name)
+                        row = {**self._row(p), "status": "failed",
+                               "message": f"{type(exc).__name__}: {exc}"}
+                    done += 1
+                    failed += row.get("status") != "completed"
+                    cost_done += cost[fut]
+                    yield name, row
+                now = time.monotonic()
+                if now - last_poll > 1.0 or finished:
+                    keys = {f.key for f in pending}
+                    try:
+                        running = sum(len(keys.intersection(v))
+                                      for v in client.processing().values())
+                    except Exception:  # noqa: BLE001 - the display only
+                        running = min(len(pending), running)
+                    last_poll = now
+                bar.update(done=done, running=running, failed=failed, cost_done=cost_done)
+                if pending:
+                    time.sleep(0.2)
+        finally:
+            if own:
+                client.close()
+            if cluster is not None:
+                cluster.close()
+
+    def _write(self, rows: list[dict[str, Any]], skipped: list[str]) -> SweepResult:
+        from openactive.figures.sweep import plot_order_vs_f, plot_u2_vs_n
+
+        keys = self.spec.keys
+        _results.write_results(self.output / "results.csv", rows, keys)
+        means = _results.seed_means(rows, keys)
+        _results.write_means(self.output / "means.csv", means, keys)
+        _results.write_failed(self.output / "failed.json", rows, keys)
+        figures = []
+        scalars = set(_results.scalars_present(rows))
+        if "f" in keys and {"Psi_6", "Psi_q0"} <= scalars:
+            curves = _results.series(means, keys, "f", ("Psi_6", "Psi_q0"))
+            figures.append(plot_order_vs_f(curves, self.output / "order_vs_f.png"))
+        n_values = {r.get("N") for r in means if r.get("N")}
+        if len(n_values) > 1 and "u2" in scalars:
+            curves = _results.series(means, keys, "N", ("u2",))
+            figures.append(plot_u2_vs_n(curves, self.output / "u2_vs_N.png"))
+        failed = [r for r in rows if r.get("status") != "completed"]
+        return SweepResult(rows=rows, means=means, failed=failed, skipped=skipped,
+                           directory=self.output, figures=figures)
