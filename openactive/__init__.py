@@ -12,6 +12,7 @@ from openactive.errors import NotComputedError, SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.scene import Scene
 from openactive.simulation import Simulation
+from openactive.sweep import Sweep
 from openactive.trajectory.reader import Trajectory
 
 __version__ = "0.1.0"
@@ -23,6 +24,7 @@ __all__ = [
     "SceneError",
     "Simulation",
     "SimulationError",
+    "Sweep",
     "Trajectory",
     "__version__",
 ]
