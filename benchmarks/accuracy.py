@@ -21,7 +21,8 @@ Discretisation error and statistical error are kept apart:
   linear order), and one kernel-route run is measured.
 
 Cost: seconds per (N x unit time) = seconds per step / (N dt), timed in the same process
-(threads = 1, warm contexts/JIT, median of 3). The machine is shared (2 cores, other jobs).
+(threads = 1, warm contexts/JIT, median of 5 interleaved rounds, in process CPU seconds, which
+equal the wall seconds on an idle core). The machine is shared (2 cores, other jobs).
 
     nice -n 10 python benchmarks/accuracy.py [--quick]
 
@@ -117,18 +118,6 @@ def run_replica(sc: openactive.Scene, burn: float, T: float) -> dict:
             "cost": wall / (n * samples * every * sc.dt)}
 
 
-def step_cost(sc: openactive.Scene, steps: int, repeats: int = 3) -> float:
-    """Median seconds per (N x unit time) of ``steps`` steps of a warm simulation."""
-    sim = openactive.Simulation(sc.replace(output_every=steps, checkpoint_every=steps))
-    sim.run(steps)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        sim.run(steps)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) / (sc.n * steps * sc.dt)
-
-
 def burn_in(resp, scale: float = 5.0, cap: float = 5000.0) -> float:
     """``scale / Gamma_min``: the slowest mode's relaxation time from the lattice start."""
     q = resp._q.reshape(-1, 2)[1:]
@@ -189,10 +178,15 @@ def prediction_curves(model: str, cfg: dict) -> dict:
     return curves
 
 
-def route_costs(quick: bool) -> list[dict]:
-    """Cost of every disk route/platform/precision available on the CPU, and vertex/lattice."""
-    steps = 200 if quick else 2000
-    rows = []
+def route_costs(quick: bool, repeats: int = 5) -> list[dict]:
+    """Seconds per step of every disk route/platform/precision available on the CPU and of the
+    vertex engine, each at its chart N. All simulations are built and warmed first, then
+    timed in ``repeats`` interleaved rounds (one timing of each per round), so that load
+    drifts on a shared machine hit them alike; the median per setting is kept. Timed in
+    process CPU seconds: every setting runs on one thread, so that is the wall time it takes
+    on an idle core, and it is far less disturbed by other jobs than the wall clock."""
+    steps = 200 if quick else 1000
+    settings = []
     for model in ("pabp", "abp"):
         cfg = SETTINGS[model]
         for route, platform in (("fused", "CPU"), ("kernel", "CPU"), ("fused", "Reference"),
@@ -202,20 +196,33 @@ def route_costs(quick: bool) -> list[dict]:
                            route=route, platform=platform)
                 if platform == "Reference":
                     sc = sc.replace(threads=None)
-                rows.append({"model": model, "route": route, "platform": platform,
-                             "precision": "double" if platform == "Reference" or route == "fused"
-                             else "mixed", "scheme": scheme, "N": sc.n,
-                             "s_per_step": step_cost(sc, steps if platform == "CPU" else steps // 4)
-                             * sc.n * sc.dt})
-                print(f"cost {model} {route} {platform} {scheme}: "
-                      f"{rows[-1]['s_per_step'] * 1e6:.1f} us/step", flush=True)
+                n_steps = steps if platform == "CPU" else steps // 5
+                settings.append(({"model": model, "route": route, "platform": platform,
+                                  "precision": "double" if platform == "Reference"
+                                  or route == "fused" else "mixed", "scheme": scheme,
+                                  "N": sc.n}, sc, n_steps))
     for model in ("jtvm", "spvm"):
         cfg = SETTINGS[model]
         for scheme in stability.SCHEMES:
             sc = scene(model, cfg["n"], cfg["f"], cfg["tau"], 0.05, scheme, 1, 20)
-            rows.append({"model": model, "route": "numba", "platform": "CPU",
-                         "precision": "double", "scheme": scheme, "N": sc.n,
-                         "s_per_step": step_cost(sc, steps * 10) * sc.n * sc.dt})
+            settings.append(({"model": model, "route": "numba", "platform": "CPU",
+                              "precision": "double", "scheme": scheme, "N": sc.n}, sc,
+                             steps * 10))
+    sims = []
+    for row, sc, n_steps in settings:
+        sim = openactive.Simulation(sc.replace(output_every=n_steps, checkpoint_every=n_steps))
+        sim.run(n_steps)  # warm up: JIT, contexts
+        sims.append((row, sim, n_steps, []))
+    for _ in range(repeats):
+        for _row, sim, n_steps, times in sims:
+            t0 = time.process_time()
+            sim.run(n_steps)
+            times.append((time.process_time() - t0) / n_steps)
+    rows = []
+    for row, _sim, _n, times in sims:
+        rows.append({**row, "s_per_step": statistics.median(times)})
+        print(f"cost {row['model']} {row['route']} {row['platform']} {row['scheme']}: "
+              f"{rows[-1]['s_per_step'] * 1e6:.1f} us/step", flush=True)
     return rows
 
 
@@ -294,9 +301,17 @@ def main() -> None:
     p.add_argument("--models", nargs="*", default=list(SETTINGS))
     p.add_argument("--report", action="store_true",
                    help="only rewrite the table and chart from benchmarks/accuracy.json")
+    p.add_argument("--costs", action="store_true",
+                   help="only re-time the routes (median of 5) and merge into accuracy.json")
     args = p.parse_args()
     if args.report:
         report(json.loads(RAW.read_text()))
+        return
+    if args.costs:
+        data = json.loads(RAW.read_text())
+        data["costs"] = route_costs(args.quick, repeats=5)
+        RAW.write_text(json.dumps(data, indent=1, default=float))
+        report(data)
         return
     t_start = time.perf_counter()
     data = {"machine": machine(), "quick": args.quick, "models": {}, "curves": {}}
@@ -387,7 +402,8 @@ def report(data: dict) -> None:
               + "; ".join(f"{m}: {_chi2(d['points']):.1f}/{len(d['points'])}"
                           for m, d in data["models"].items()) + "."]
     lines += ["", "Cost of each route/platform/precision on the CPU (same process, threads = 1 "
-              "on the CPU platform, median of 3):", "",
+              "on the CPU platform; process CPU seconds = wall seconds on an idle core; "
+              "median of 5 interleaved rounds on a shared machine):", "",
               "| model | N | route | platform | precision | scheme | us/step | "
               "s/(N t) at dt = 0.1 |", "|---|---:|---|---|---|---|---:|---:|"]
     for r in data["costs"]:
