@@ -470,7 +470,7 @@ def chart(data: dict, path: Path) -> None:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(1e-6, 1.0)
-        ax.set_xlabel("wall seconds per (N x unit simulated time)")
+        ax.set_xlabel("seconds on one idle core per (N x unit simulated time)")
         ax.set_ylabel("|relative error|")
         ax.set_title(title, fontsize=10)
     axes[0].legend(fontsize=6, ncol=2, loc="upper right")
