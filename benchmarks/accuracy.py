@@ -368,8 +368,9 @@ def report(data: dict) -> None:
         + (" (--quick: smoke-test sizes, not results)" if data["quick"] else "") + ".",
         "Error = measured / exact - 1 with the standard error over R independent replicas; "
         "'predicted' = the discretisation error the scheme converges to at O(f^2) "
-        "(`stability.discrete_u2`); cost = wall seconds per (N x unit simulated time) of the "
-        "stepping alone (timed separately, below; the measured runs also pay for sampling). "
+        "(`stability.discrete_u2`); cost = seconds on one idle core per (N x unit simulated "
+        "time) of the stepping alone (timed separately, below; the measured runs also pay for "
+        "sampling). "
         "q_min = the smallest-|q| shell, q_mid = the shell nearest |q| = pi/a.",
         "",
         "| model | N | f | scheme | route | dt | cost [s/(N t)] | <u^2> error | predicted | "
