@@ -57,14 +57,22 @@ def time_grid(client, scene: dict, seeds: list[int], root: Path) -> float:
     return seconds
 
 
-def run_throughput(keys: dict, steps: int = 2000) -> float:
-    """particle-steps/s of one run on one thread (no output, after a warm-up)."""
+def run_throughputs(repeats: int, steps: int = 2000) -> dict[str, float]:
+    """particle-steps/s of one run per model on one thread (no output, after a warm-up),
+    median of ``repeats`` interleaved repeats."""
     threads.configure(1)
-    sim = openactive.Simulation(openactive.Scene(**keys, threads=1, steps=steps))
-    sim.run(50)
-    t0 = time.perf_counter()
-    sim.run(steps)
-    return steps * sim.scene.n / (time.perf_counter() - t0)
+    sims = {m: openactive.Simulation(openactive.Scene(**k, threads=1, steps=10 * steps))
+            for m, k in MODELS.items()}
+    for sim in sims.values():
+        sim.run(50)
+    rates: dict[str, list[float]] = {m: [] for m in sims}
+    for _ in range(repeats):
+        for m, sim in sims.items():
+            t0 = time.perf_counter()
+            sim.run(steps)
+            rates[m].append(steps * sim.scene.n / (time.perf_counter() - t0))
+    threads.configure(None)
+    return {m: statistics.median(r) for m, r in rates.items()}
 
 
 def main() -> None:
@@ -78,13 +86,13 @@ def main() -> None:
     root = Path(tempfile.mkdtemp(prefix="sweep-bench-"))
     configs = {f"{cores} workers x 1 thread": cores, f"1 worker x {cores} threads": 1}
     clusters = {name: LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   dashboard_address=":0", silence_logs=logging.ERROR)
                 for name, w in configs.items()}
     clients = {name: Client(c) for name, c in clusters.items()}
     times: dict[tuple[str, str], list[float]] = {}
     try:
-        for name, client in clients.items():  # warm-up: imports, JIT, first contexts
-            time_grid(client, {**GRIDS[next(iter(GRIDS))][0], "steps": 20}, [1, 2], root)
+        for client in clients.values():  # warm-up: imports, JIT, first contexts
+            time_grid(client, {**GRIDS[next(iter(GRIDS))][0], "steps": 200}, [1, 2], root)
         for _ in range(args.repeats):
             for grid, (scene, seeds) in GRIDS.items():
                 for name, client in clients.items():
@@ -96,8 +104,7 @@ def main() -> None:
         for c in clusters.values():
             c.close()
         shutil.rmtree(root, ignore_errors=True)
-    rates = {m: run_throughput(k) for m, k in MODELS.items()}
-    threads.configure(None)
+    rates = run_throughputs(args.repeats)
     load1 = os.getloadavg()[0]
 
     rows = ["| grid | layout | wall [s] (median) | all repeats [s] | vs first layout |",
@@ -110,7 +117,7 @@ def main() -> None:
             med = statistics.median(t)
             rows.append(f"| {grid} | {name} | {med:.2f} | {', '.join(f'{x:.2f}' for x in t)} "
                         f"| {med / base:.2f} |")
-    rate_rows = ["| model (N = 1024, 1 thread) | particle-steps/s |", "|---|---:|"]
+    rate_rows = ["| model (N = 1024, 1 thread) | particle-steps/s (median) |", "|---|---:|"]
     rate_rows += [f"| {m} | {r:.3g} |" for m, r in rates.items()]
     text = "\n".join([
         "## Sweeps: runs side by side or threads per run (`benchmarks/sweep.py`)",
@@ -121,6 +128,10 @@ def main() -> None:
         "with its analysis (structure, spectrum, order) on an already started LocalCluster.",
         "",
         *rows,
+        "",
+        "Ratio: wall time over that of the first layout (> 1: slower). `openactive sweep` uses "
+        "the first layout by default: one single-threaded worker process per core, one thread "
+        "per run.",
         "",
         "One run's throughput on one thread, the basis of `openactive sweep --dry-run`'s "
         "estimate (`openactive.sweep.spec.THROUGHPUT`):",

@@ -37,7 +37,7 @@ def scheduler():
     """A LocalCluster of 2 single-threaded worker processes, started apart from the sweeps
     and passed to them by address (what ``--scheduler ADDRESS`` does with a real cluster)."""
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+                                       dashboard_address=":0", silence_logs=logging.ERROR)
     yield cluster.scheduler_address
     cluster.close()
 

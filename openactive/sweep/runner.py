@@ -336,7 +336,7 @@ class Sweep:
         import logging
 
         cluster = LocalCluster(n_workers=self.workers or _threads.available(),
-                               threads_per_worker=1, processes=True, dashboard_address=None,
+                               threads_per_worker=1, processes=True, dashboard_address=":0",
                                silence_logs=logging.ERROR)
         return Client(cluster), cluster, True
 

@@ -56,15 +56,16 @@ RANGE_KEYS = ("start", "stop", "step")
 MAX_VALUES = 10_000
 MAX_POINTS = 100_000
 
-#: Throughput of one run on one core [particle-steps/s] (disks; vertex: cell-steps/s;
-#: lattice: site-steps/s), measured by ``benchmarks/sweep.py`` at N = 1024 (the sweep's
-#: cost estimate is steps x N / throughput; GPU platforms run faster).
+#: Throughput of one run on one thread [particle-steps/s] (disks; vertex: cell-steps/s;
+#: lattice: site-steps/s), measured by ``benchmarks/sweep.py`` at N = 1024 on the 2-core
+#: development machine (shared, so within ~30 %). The sweep's cost estimate is
+#: steps x N / throughput; GPU platforms and other machines differ.
 THROUGHPUT: dict[str, float] = {
-    "abp": 1.0e6,
-    "pabp": 0.8e6,
-    "jtvm": 3.0e6,
-    "spvm": 3.0e6,
-    "lattice": 2.0e7,
+    "abp": 2.3e6,
+    "pabp": 1.9e6,
+    "jtvm": 3.3e6,
+    "spvm": 2.5e6,
+    "lattice": 4.7e6,
 }
 
 
