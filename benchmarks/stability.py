@@ -61,7 +61,8 @@ def base_scene(model: str, f: float, dt: float, scheme: str, seed: int = 3,
                **extra) -> openactive.Scene:
     n_x, n_y = SHAPES[model]
     return openactive.Scene(model=model, n_x=n_x, n_y=n_y, f=f, dt=dt, integrator=scheme,
-                            seed=seed, threads=1, output_every=50, checkpoint_every=50, **extra)
+                            seed=seed, threads=1, output_every=50, checkpoint_every=50,
+                            allow_unstable_dt=True, **extra)  # the map goes past the bound
 
 
 def excess_energy(sc: openactive.Scene, steps: int) -> tuple[float, float]:

@@ -134,3 +134,15 @@ def test_bound_predicts_the_failure_of_short_runs(model, f, n, scheme):
     stable = _late_u2(base.replace(dt=0.9 * dt_max), 2000)
     assert math.isfinite(stable)
     assert _late_u2(base.replace(dt=1.1 * dt_max, allow_unstable_dt=True), 2000) > 5 * stable
+
+
+def test_the_scene_guard_refuses_a_dt_above_the_bound():
+    """Simulation refuses dt >= max_stable_dt before any work, unless allow_unstable_dt."""
+    from openactive.errors import SceneError
+
+    dt_max = stability.max_stable_dt("pabp", n_x=8, n_y=8)
+    scene = openactive.Scene(model="pabp", n_x=8, n_y=8, dt=1.05 * dt_max)
+    with pytest.raises(SceneError, match="dt"):
+        openactive.Simulation(scene)
+    openactive.Simulation(scene.replace(allow_unstable_dt=True))
+    openactive.Simulation(scene.replace(dt=0.95 * dt_max))
