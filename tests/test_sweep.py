@@ -95,6 +95,8 @@ def test_grid_on_two_workers_results_means_figures_and_skip(tmp_path, scheduler)
     again = Sweep(spec, out, scheduler=scheduler, progress=False).run()
     assert sorted(again.skipped) == sorted(r["name"] for r in rows)
     assert (out / "results.csv").read_text() == before
+    listing = Sweep(spec, out, scheduler=scheduler).dry_run().splitlines()
+    assert sum(line.endswith("  finished") for line in listing) == 8
 
 
 def test_failing_points_are_reported_and_do_not_stop_the_others(tmp_path, scheduler, capsys):
@@ -262,3 +264,22 @@ def test_docstring_example():
 
     result = doctest.testmod(runner, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_progress_line_counts_and_eta(monkeypatch):
+    import io
+
+    from openactive.sweep import progress
+
+    clock = [100.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+    stream = io.StringIO()
+    bar = progress.Progress(total=10, cost=4000.0, stream=stream)
+    bar.update(done=2, skipped=2)
+    assert "ETA ?" in bar.line()
+    clock[0] += 30.0  # a quarter of the cost in 30 s: 90 s to go
+    bar.update(done=5, running=2, failed=1, cost_done=1000.0)
+    assert bar.line() == ("sweep: 5/10 done (2 already done), 2 running, 1 failed | "
+                          "0:30 elapsed, ETA 1:30")
+    bar.close()
+    assert stream.getvalue().count("\n") == 3  # not a terminal: one line per change, + final

@@ -27,7 +27,9 @@ values, ``key=value`` joined by ``_`` in the file's order (``f=0.02_seed=1``). E
 file's shape (unknown tables or keys, an empty grid, a value that is not a list or range, a
 grid key that is not a key of the sweep's models) raise :class:`SweepError` before any work;
 a point whose scene is invalid (a value out of range) becomes a failed point with the
-scene's message, and the others run.
+scene's message, and the others run. A finished run (``RUN/sweep.json`` holds its row and
+scene) is skipped as long as its scene is unchanged; a changed [analysis] does not redo it
+(delete ``RUN/sweep.json`` to analyse it again).
 """
 
 from __future__ import annotations
