@@ -22,8 +22,8 @@ from scipy.sparse import coo_matrix, diags
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, median_time, write_section  # noqa: E402
 
+from openactive.crystal import triangular_lattice  # noqa: E402
 from openactive.lattice import LatticeEngine  # noqa: E402
-from openactive.particles.initial import triangular_lattice  # noqa: E402
 
 TAU, OUT_DT, EULER_DT = 25.0, 1.0, 0.05
 

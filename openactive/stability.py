@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from openactive.particles.initial import lattice_spacing
+from openactive.crystal import lattice_spacing
 from openactive.theory.linear_response import (
     DiskLinearResponse,
     VertexLinearResponse,

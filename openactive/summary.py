@@ -85,6 +85,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
         ``Psi_q0``, ``q0``, ``u2`` [length^2], ``S_small_q`` (the fit of
         :func:`small_q_slope`), ``files``.
     """
+    from openactive.pipeline import default_q_max
     from openactive.trajectory.reader import Trajectory
 
     directory = Path(directory)
@@ -94,9 +95,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
     window = np.arange(n_frames // 2, n_frames) if n_frames > 1 else np.arange(1)
     frames = window[np.unique(np.round(np.linspace(0, window.size - 1,
                                                    min(max_frames, window.size))).astype(int))]
-    spacing = float(np.sqrt(2.0 * box[0] * box[1] / (np.sqrt(3.0) * n)))
-    q_bragg = 4.0 * np.pi / (np.sqrt(3.0) * spacing)
-    q, S = structure_factor(pos[frames], box, q_max=1.25 * q_bragg)
+    q, S = structure_factor(pos[frames], box, q_max=default_q_max(box, traj.n_x))
     q0 = first_peak(q, S)
     q_rad, S_rad = radial_average(q, S, dq)
     fit = small_q_slope(q_rad, S_rad, n_shells)

@@ -12,8 +12,8 @@ import scipy.linalg
 
 import openactive
 from openactive import stability, theory
+from openactive.crystal import lattice_spacing
 from openactive.errors import SimulationError
-from openactive.particles.initial import lattice_spacing
 
 
 def test_disk_bound_equals_the_nearest_neighbour_closed_form():

@@ -17,14 +17,11 @@ import openmm
 import scipy.optimize
 
 from openactive import threads
+from openactive.crystal import lattice_spacing, triangular_lattice
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.particles import forces
-from openactive.particles.initial import (
-    lattice_spacing,
-    random_positions,
-    triangular_lattice,
-)
+from openactive.particles.initial import random_positions
 from openactive.particles.system import LZ, DiskModel, build
 from openactive.scene import Scene
 from openactive.units import strip

@@ -1,16 +1,11 @@
-"""Initial states of the disk models (SPEC §1): the triangular lattice and a disordered start.
-
-The lattice and its numbering live in :mod:`openactive.crystal` (imported here so that
-``particles.initial.triangular_lattice`` keeps working).
-"""
+"""Initial states of the disk models (SPEC §1) beyond the triangular lattice (which, with its
+numbering, lives in :mod:`openactive.crystal`): the disordered start."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from openactive.crystal import lattice_spacing, triangular_lattice
-
-__all__ = ["lattice_spacing", "random_positions", "triangular_lattice"]
+__all__ = ["random_positions"]
 
 
 def random_positions(n: int, box: tuple[float, float], rng: np.random.Generator) -> np.ndarray:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from openactive.crystal import lattice_spacing, triangular_lattice
 from openactive.particles._neighbors import VerletList
-from openactive.particles.initial import lattice_spacing, triangular_lattice
 
 
 def crystal(n_x: int, n_y: int, seed: int = 0, noise: float = 0.3):

@@ -99,8 +99,8 @@ def test_parallel_kernel_at_large_n_matches_tree_reference(model):
 
 def moving_force(model: str, f: float = 0.1, n_x: int = 10, n_y: int = 10, seed: int = 11):
     """The FusedDiskForce of a 10 x 10 scene, its lattice, box and a generator."""
+    from openactive.crystal import lattice_spacing, triangular_lattice
     from openactive.particles import forces
-    from openactive.particles.initial import lattice_spacing, triangular_lattice
 
     lattice, box = triangular_lattice(n_x, n_y, lattice_spacing(1.0, 2.0))
     f_self, f_pair = (f, 0.0) if model == "abp" else (0.0, f)
