@@ -5,8 +5,9 @@ process, median of interleaved repeats [ms per step]:
 
 * **step**: ``engine.step`` — everything (OpenMM's CustomIntegrator + the PythonForce callback);
 * **force pass**: ``FusedDiskForce`` on the current state, split into *prepare* (wrap, cos/sin,
-  cells), *list check* (largest displacement since the build), *pairs* (the Verlet-row sums)
-  and *rebuild* (one list build, times the measured builds per step);
+  cells), *list check* (largest displacement since the build, and the rows to reorder),
+  *pairs* (the Verlet-row sums) and *rebuild* (one list build, times the measured builds per
+  step of the run);
 * **transfer**: the callback fetching the positions from OpenMM's State (a PythonForce that
   fetches them and returns cached zeros, minus one that returns cached zeros only);
 * **OpenMM floor**: the same CustomIntegrator program with a zero-cost PythonForce (returns
@@ -14,7 +15,10 @@ process, median of interleaved repeats [ms per step]:
 * **output**: ``Simulation(scene, output=DIR).run`` with frames every 100 steps and a checkpoint
   every 1000, minus the bare steps, per step;
 * **before**: with ``--before COMMIT``, that commit's ``FusedDiskForce`` on the same state,
-  interleaved with today's, for the speed-up of the force pass.
+  interleaved with today's, for the speed-up of the force pass (median of the ratios).
+
+Each part's time is the least of its interleaved repeats (on a shared machine, the closest to
+the part's own cost); the speed-up is the median of the per-repeat ratios.
 
     nice -n 10 python benchmarks/profile_particles.py [--sizes 4096 16384 65536] [--threads 2]
         [--before 53779a9~1]
@@ -122,18 +126,19 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
 
     def prepare():
         forces._prepare[parallel](pos, Lx, Ly, ncx, ncy, buf.x, buf.y, buf.cos, buf.sin,
-                                  buf.cx, buf.cy)
+                                  buf.cx, buf.cy, nl.cell, nl.changed)
 
     def check():
         _neighbors._kernels["moved", parallel](buf.x, buf.y, nl.x0, nl.y0, Lx, Ly,
                                                 0.25 * nl.skin * nl.skin)
+        _neighbors.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
 
     def pairs():
         forces._pass[parallel](buf.x, buf.y, buf.cos, buf.sin, buf.cx, buf.cy, ncx, ncy,
-                               ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.scratch_index,
-                               nl.scratch_key, nl.scratch_dx, nl.scratch_dy, Lx, Ly, fused.D,
-                               fused.k, fused.pair_energy, fused.f_pair, fused.f_self,
-                               fused.Dp, rc, buf.out, buf.energy)
+                               ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
+                               nl.order_length, nl.order_index, nl.order_key, nl.order_shift,
+                               Lx, Ly, fused.D, fused.k, fused.pair_energy, fused.f_pair,
+                               fused.f_self, fused.Dp, rc, buf.out, buf.energy)
 
     integrators = {name: floor_context(engine, comp, threads) for name, comp in
                    (("zero", ZeroForce(n, False)), ("fetch", ZeroForce(n, True)),
@@ -157,7 +162,8 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
     for _ in range(repeats):  # interleaved: a load drift hits every part alike
         for k, fn in parts.items():
             times[k].append(per_call(fn, 1) / steps)
-    out = {k: statistics.median(v) for k, v in times.items()}
+    # the least of the repeats: on a shared machine, the cost of the part itself
+    out = {k: min(v) for k, v in times.items()}
     if old is not None:
         out["speedup"] = statistics.median(b / a for a, b in zip(times["force"], times["before"],
                                                                  strict=True))
@@ -166,13 +172,16 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
     out["builds_per_step"] = builds_per_step
     out["transfer"] = out["fetch"] - out["floor"]
     out["entries"] = nl.start[-1] / n
-    with tempfile.TemporaryDirectory() as tmp:
-        out_steps = 1000
-        t0 = time.perf_counter()
-        openactive.Simulation(scene.replace(output_every=100, checkpoint_every=1000),
-                              output=Path(tmp) / "run").run(out_steps)
-        total = (time.perf_counter() - t0) * 1e3 / out_steps
-    out["output"] = max(0.0, total - out["step"])
+    totals, bare = [], []
+    out_steps = 1000
+    for _ in range(2):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            openactive.Simulation(scene.replace(output_every=100, checkpoint_every=1000),
+                                  output=Path(tmp) / "run").run(out_steps)
+            totals.append((time.perf_counter() - t0) * 1e3 / out_steps)
+        bare.append(per_call(lambda: engine.step(out_steps), 1) / out_steps)  # noqa: B023
+    out["output"] = min(totals) - min(bare)
     return out
 
 
@@ -199,10 +208,11 @@ def main() -> None:
         "## Particles: where a fused-route step goes (issue 13.1)",
         "",
         f"`python benchmarks/profile_particles.py` on {machine()}, {args.threads} threads "
-        f"(Numba and OpenMM), median of {args.repeats} interleaved repeats, ms per step; ABP and "
+        f"(Numba and OpenMM), least of {args.repeats} interleaved repeats, ms per step; ABP and "
         f"pABP from the lattice, f = 0.1, dt = 0.01. The machine was shared (1-min load "
         f"average {load0:.1f} at the start, {load1:.1f} at the end), so the parts are best read "
-        "as fractions of their own row." + before,
+        "as fractions of their own row; the speed-up is the median of the per-repeat ratios."
+        + before,
         "",
         "| N | model | step | force pass | prepare | list check | pairs | rebuild (amortised) "
         "| transfer | OpenMM floor | program alone | output | list entries/disk | builds/step"

@@ -315,7 +315,9 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
     return energy.sum()
 
 
-#: Verlet-list skin [length] (``benchmarks/profile_particles.py`` measured the choice).
+#: Verlet-list skin [length]: in the crystal (a = 1.905) the list then holds the first shell
+#: for r_c = D (6 entries) and two shells for D' (12), and at f = 0.1 it is rebuilt every
+#: ~50 (pABP) to ~500 (ABP) steps (``benchmarks/profile_particles.py`` prints builds/step).
 SKIN = 0.4
 #: Below this many particles one thread is faster than two (thread start-up dominates, and
 #: OpenMP threads spin badly when the machine is oversubscribed).
