@@ -53,11 +53,25 @@ def _finish(sim, out: Path, args: argparse.Namespace) -> int:
 
 def _analyze(args: argparse.Namespace) -> int:
     from openactive.pipeline import analyze_run
+    from openactive.run_directory import RunDirectory
 
-    summary = analyze_run(args.directory, what=args.what, progress=not args.quiet,
-                          q_max=args.q_max)
+    directory = RunDirectory(args.directory)
+    if directory.is_run:
+        directory.lock()  # analysis writes DIR/analysis/: not while a run writes the directory
+    try:
+        summary = analyze_run(args.directory, what=args.what, progress=not args.quiet,
+                              q_max=args.q_max, steady_fraction=args.steady_fraction)
+    finally:
+        directory.unlock()
+    status = summary.get("run_status")
+    if status is not None and status != "completed":
+        print(f"openactive: note: the run is not finished (status: {status}); these numbers "
+              "describe the frames it wrote", file=sys.stderr)
+    for name, why in summary.get("skipped", {}).items():
+        print(f"openactive: skipped {name}: {why}", file=sys.stderr)
     for key, value in summary.items():
-        print(f"{key}: {value}")
+        if key not in ("skipped", "files", "options", "static_frames"):
+            print(f"{key}: {value}")
     return 0
 
 
@@ -103,6 +117,9 @@ def parser() -> argparse.ArgumentParser:
     analyze.add_argument("--q-max", type=float, default=None, metavar="Q",
                          help="largest |q| of S(q) [1/length] (default: 1.25 times the first "
                          "Bragg peak 4 pi / (sqrt(3) a) of the run's reference lattice)")
+    analyze.add_argument("--steady-fraction", type=float, default=0.5, metavar="F",
+                         help="the steady window starts at this fraction of the frames "
+                         "(default 0.5)")
     analyze.add_argument("-q", "--quiet", action="store_true")
     sweep = sub.add_parser("sweep", help="run a grid of scenes on Dask (this machine's cores "
                            "or an existing cluster)")

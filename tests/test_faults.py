@@ -348,3 +348,40 @@ def test_a_nan_during_the_run_stops_it_with_the_cause_and_keeps_the_checkpoint(t
         sim.run(100)
     good = openactive.Simulation.resume(tmp_path / "r")
     assert good.state().step_count == 100 and np.all(np.isfinite(good.state().positions))
+
+
+# ------------------------------------------------------------------ analyze
+def test_analyze_does_what_it_can_on_a_short_run_and_says_what_it_skipped(tmp_path, capsys):
+    out = tmp_path / "r"
+    openactive.Simulation(_small(model="spvm", steps=100, output_every=100,
+                                 checkpoint_every=100, n_x=6, n_y=6, D_r=0.2),
+                          output=out).run()
+    code, err = _main(capsys, "analyze", str(out), "-q")
+    assert code == 0 and "skipped dynamics: needs at least 2 frames" in err, err
+    summary = RunDirectory(out).read_json("analysis/summary.json")
+    assert "dynamics" in summary["skipped"] and summary["Psi_6"] > 0.9
+    code, err = _main(capsys, "analyze", str(out), "-q", "--steady-fraction", "0")
+    summary = RunDirectory(out).read_json("analysis/summary.json")
+    assert code == 0 and summary["skipped"] == {} and (out / "analysis" / "dynamics.npz").is_file()
+
+
+def test_analyze_notes_an_unfinished_run_and_refuses_a_running_one(tmp_path, capsys):
+    out = _finished(tmp_path)
+    meta = RunDirectory(out).read_json("metadata.json")
+    RunDirectory(out).write_metadata({**meta, "status": "interrupted"})
+    code, err = _main(capsys, "analyze", str(out), "-q", "--what", "structure")
+    assert code == 0 and "not finished (status: interrupted)" in err
+    holder = RunDirectory(out)
+    holder.lock()
+    try:
+        code, err = _main(capsys, "analyze", str(out), "-q", "--what", "structure")
+    finally:
+        holder.unlock()
+    assert code == 2 and "in use by another openactive process" in err
+
+
+def test_analyze_into_a_path_that_is_a_file_is_a_clean_error(tmp_path, capsys):
+    out = _finished(tmp_path)
+    (out / "analysis").write_text("not a folder")
+    code, err = _main(capsys, "analyze", str(out), "-q", "--what", "structure")
+    assert code == 2 and "analysis" in err and "Traceback" not in err

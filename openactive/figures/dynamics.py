@@ -27,7 +27,8 @@ def plot_msd(t, msd, ax=None, label=None):
         ax.loglog(tt, msd[ok][-1] * tt / tt[-1], "k:", lw=1, label=r"$\propto t$")
     ax.set_xlabel(r"$t$")
     ax.set_ylabel("MSD")
-    ax.legend(frameon=False, fontsize="small")
+    if label or np.count_nonzero(ok) > 1:
+        ax.legend(frameon=False, fontsize="small")
     return ax
 
 

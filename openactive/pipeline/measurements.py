@@ -26,6 +26,12 @@ from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
 
+
+class Skipped(Exception):
+    """A measurement the run has too little data for; the message says why and what to
+    change. ``analyze_run`` records it under ``"skipped"`` and does the others."""
+
+
 _PARTICLE_MODELS = ("abp", "pabp")
 _VERTEX_MODELS = ("jtvm", "spvm", "vm")
 
@@ -145,10 +151,10 @@ def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> di
 def dynamics(run, k: float | None, steady_fraction: float) -> dict:
     """MSD(t) and F_s(k, t) over every frame of the steady window: ``dynamics.npz``."""
     if len(run.steady) < 2:
-        raise ValueError(
-            f"dynamics needs at least 2 frames in the steady window, the run has "
-            f"{run.positions.shape[0]} frames and steady_fraction={steady_fraction}: lower "
-            "steady_fraction"
+        raise Skipped(
+            f"needs at least 2 frames in the steady window; the run has "
+            f"{run.positions.shape[0]} frame(s) and steady_fraction = {steady_fraction} leaves "
+            f"{len(run.steady)}: lower steady_fraction (--steady-fraction) or run longer"
         )
     k_ = default_k(run.traj) if k is None else float(k)
     window = np.ascontiguousarray(run.positions[run.steady])

@@ -176,20 +176,29 @@ def analyze_run(
                     "steady_fraction": steady_fraction, "max_frames": int(max_frames),
                     "correlation_frames": int(correlation_frames)},
     }
-    if any(w in names for w in ("structure", "order", "correlation")):
-        summary.update(measurements.structure(run, q_max_, dq, write="structure" in names))
-    if "spectrum" in names:
-        summary.update(measurements.spectrum(run, dq))
-    if "order" in names:
-        summary.update(measurements.order(run))
-    if "correlation" in names:
-        summary.update(measurements.correlation(run, r_max, dr, correlation_frames))
-    if "dynamics" in names:
-        summary.update(measurements.dynamics(run, k, steady_fraction))
-    if "timeseries" in names:
-        summary.update(measurements.timeseries(run))
-    if "movie" in names and figures:
-        measurements.movie(run)
+    status = traj.metadata.get("status")
+    if status is not None:
+        summary["run_status"] = status
+    steps = {
+        "structure": lambda: measurements.structure(run, q_max_, dq,
+                                                    write="structure" in names),
+        "spectrum": lambda: measurements.spectrum(run, dq),
+        "order": lambda: measurements.order(run),
+        "correlation": lambda: measurements.correlation(run, r_max, dr, correlation_frames),
+        "dynamics": lambda: measurements.dynamics(run, k, steady_fraction),
+        "timeseries": lambda: measurements.timeseries(run),
+        "movie": lambda: measurements.movie(run) if figures else None,
+    }
+    wanted = list(names)
+    if "structure" not in wanted and any(w in names for w in ("order", "correlation")):
+        wanted.insert(0, "structure")  # q0 feeds psi_q0 (written only if asked for)
+    skipped: dict[str, str] = {}
+    for name in wanted:
+        try:
+            summary.update(steps[name]() or {})
+        except measurements.Skipped as why:
+            skipped[name] = str(why)
+    summary["skipped"] = skipped
 
     summary_path = out / "summary.json"
     files = [str(p.relative_to(directory)) for p in [*run.files, summary_path]]
