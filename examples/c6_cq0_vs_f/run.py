@@ -1,0 +1,102 @@
+"""SPEC §5 "C_6(r), C_q0(r) vs f": bond-orientational and translational correlations of ABP
+and pABP through melting, at the largest N of the preset.
+
+    python examples/c6_cq0_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+
+Per model and f: C_6(r) and C_q0(r) (``analysis/correlation.npz``), their tails (the average
+over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, error over
+frames), Psi_6 and Psi_q0 with errors and
+the plateau tests; per model the melting interval (Psi_6 crossing 1/2).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+MODELS = ("abp", "pabp")
+TAIL = 0.5
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model and f: correlation tails, order parameters; melting intervals."""
+    out: dict = {"tail_fraction": TAIL, "models": {}}
+    arrays: dict = {}
+    for model in MODELS:
+        part = parts[model]
+        points, curves = [], []
+        for f in part.values("f"):
+            runs = part.select(f=f)
+            corr = runs[0].npz("correlation")
+            r, c6, cq0 = corr["r"], corr["C6"].real, corr["Cq0"].real
+            order = sr.order_point(runs)
+            tail = sr.correlation_tail(runs[0], TAIL)
+            points.append({"f": f, "C6_tail": tail["C6"][0], "C6_tail_err": tail["C6"][1],
+                           "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
+                           "tail_range": tail["r_range"],
+                           **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0",
+                                                    "Psi_q0_err", "steady", "plateau")}})
+            curves.append((f, r, c6, cq0))
+        f = [p["f"] for p in points]
+        out["models"][model] = {
+            "points": points,
+            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points]),
+            "melting_interval_C6_tail": sr.melting_interval(f, [p["C6_tail"] for p in points]),
+        }
+        arrays[model] = curves
+    out["_arrays"] = arrays
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """2 x 2 panels: C_6 and C_q0 (columns) of ABP and pABP (rows), one curve per f."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
+    for row, model in enumerate(MODELS):
+        curves = arrays[model]
+        colours = plt.cm.plasma(np.linspace(0, 0.85, len(curves)))
+        for (f, r, c6, cq0), c in zip(curves, colours, strict=True):
+            ok6, okq = (c6 > 0) & np.isfinite(c6), (cq0 > 0) & np.isfinite(cq0)
+            axes[row, 0].loglog(r[ok6], c6[ok6], color=c, label=f"f = {f:g}")
+            axes[row, 1].loglog(r[okq], cq0[okq], color=c, label=f"f = {f:g}")
+        N = summary["parts"][model]["N"][0]
+        axes[row, 0].set_ylabel(f"{model}, N = {N}")
+        axes[row, 0].legend(frameon=False, fontsize=7)
+    axes[0, 0].set_title(r"$C_6(r)$", fontsize=10)
+    axes[0, 1].set_title(r"$C_{q_0}(r)$", fontsize=10)
+    for ax in axes[1]:
+        ax.set_xlabel("r")
+    for ax in axes.ravel():
+        ax.set_ylim(1e-3, 1.5)
+    fig.suptitle(f"correlations through melting ({summary['preset']} preset; pABP f in the "
+                 "study's convention)", fontsize=10)
+    fig.tight_layout()
+    path = out / "c6_cq0_vs_f.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="c6_cq0_vs_f",
+    parts={model: HERE for model in MODELS},
+    analyse=analyse,
+    draw=draw,
+    smoke={
+        "pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 300.0}, "grid": {"f": [0.05, 0.2]}},
+        "abp": {"scene": {"n_x": 16, "n_y": 16, "duration": 300.0}, "grid": {"f": [0.02, 0.2]}},
+    },
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

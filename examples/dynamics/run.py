@@ -1,0 +1,123 @@
+"""SPEC §5 "dynamics": where ABP and pABP melt, seen in their dynamics: F_s(k, t) and MSD(t)
+(SPEC §4, k = 2 pi / D along x, centre of mass removed, every origin of the steady window).
+
+    python examples/dynamics/run.py --preset small|paper [-o DIR] [--publish]
+
+Per model and f: the relaxation time tau_alpha (F_s first below 1/e, linear interpolation in
+log t; none if F_s stays above it over the window: arrested), the long-time MSD slope (a power
+law over lags from LATE_PERSISTENCE persistence times 2 tau (the orientation correlation time,
+SPEC §1) to the window's end, range recorded); per model the dynamical melting interval
+(largest arrested f, smallest relaxing f).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+MODELS = ("abp", "pabp")
+#: The MSD slope is fitted from this many persistence times 2 tau on (there a persistent
+#: random walk's local slope is at most 1 + 1/4).
+LATE_PERSISTENCE = 5.0
+
+
+def relaxation_time(t: np.ndarray, fs: np.ndarray) -> float | None:
+    """First t where F_s falls below 1/e (interpolated in log t), or None."""
+    below = np.flatnonzero(fs < math.exp(-1.0))
+    if below.size == 0:
+        return None
+    i = int(below[0])
+    if i == 0:
+        return float(t[0])
+    x0, x1 = math.log(t[i - 1]), math.log(t[i])
+    y0, y1 = fs[i - 1], fs[i]
+    return float(math.exp(x0 + (math.exp(-1.0) - y0) * (x1 - x0) / (y1 - y0)))
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model and f: tau_alpha, MSD slope with range, Psi_6; dynamical melting interval."""
+    out: dict = {"late_persistence_times": LATE_PERSISTENCE, "models": {}}
+    arrays: dict = {}
+    for model in MODELS:
+        part = parts[model]
+        tau = float(part.base.get("tau", 25.0))
+        points, curves = [], []
+        for f in part.values("f"):
+            runs = part.select(f=f)
+            dyn = runs[0].npz("dynamics")
+            t, msd, fs = dyn["t"], dyn["msd"], dyn["Fs"]
+            t_min = LATE_PERSISTENCE * 2.0 * tau
+            fit = sr.power_law(t, msd, t_min, t.max()) if t.max() >= 2 * t_min else None
+            order = sr.order_point(runs)
+            tau_alpha = relaxation_time(t, fs)
+            points.append({
+                "f": f, "tau_alpha": tau_alpha, "arrested": tau_alpha is None,
+                "Fs_final": float(fs[-1]), "t_max": float(t.max()),
+                "msd_slope": fit["slope"] if fit else None,
+                "msd_slope_err": fit["slope_error"] if fit else None,
+                "msd_fit_range": fit["range"] if fit else None,
+                "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
+                "steady": order["steady"],
+            })
+            curves.append((f, t, msd, fs))
+        f = [p["f"] for p in points]
+        out["models"][model] = {
+            "points": points,
+            "dynamical_melting_interval": sr.melting_interval(
+                f, [0.0 if p["tau_alpha"] is not None else 1.0 for p in points]),
+            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points]),
+        }
+        arrays[model] = curves
+    out["_arrays"] = arrays
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """2 x 2: F_s(k, t) and MSD(t) (columns) of ABP and pABP (rows), one curve per f."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
+    for row, model in enumerate(MODELS):
+        curves = arrays[model]
+        colours = plt.cm.viridis(np.linspace(0, 0.9, len(curves)))
+        for (f, t, msd, fs), c in zip(curves, colours, strict=True):
+            axes[row, 0].semilogx(t, fs, color=c, label=f"f = {f:g}")
+            axes[row, 1].loglog(t, msd, color=c, label=f"f = {f:g}")
+        axes[row, 0].axhline(math.exp(-1.0), color="0.6", ls=":", lw=0.8)
+        t = curves[0][1]
+        axes[row, 1].loglog(t, curves[-1][2][-1] * t / t[-1], "k:", lw=0.8, label=r"$\propto t$")
+        N = summary["parts"][model]["N"][0]
+        axes[row, 0].set_ylabel(rf"{model}, N = {N}: $F_s(k, t)$")
+        axes[row, 1].set_ylabel("MSD(t)")
+        axes[row, 0].legend(frameon=False, fontsize=7)
+    for ax in axes[1]:
+        ax.set_xlabel("t")
+    fig.suptitle(f"dynamics through melting ({summary['preset']} preset; pABP f in the "
+                 "study's convention)", fontsize=10)
+    fig.tight_layout()
+    path = out / "dynamics.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="dynamics",
+    parts={model: HERE for model in MODELS},
+    analyse=analyse,
+    draw=draw,
+    smoke={"pabp": {"grid": {"f": [0.05, 0.2]}}, "abp": {"grid": {"f": [0.05, 0.2]}}},
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

@@ -1,0 +1,91 @@
+"""SPEC §5 "MSD vs f": the mean-square displacement of the order-vs-f runs (jtVM N = 108,
+pABP), arrested (a plateau at 2 <u^2>) in the solid, diffusive (slope 1) in the liquid.
+
+    python examples/msd_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+
+It runs (or reuses: same sweep files, same default output directory) the runs of
+``examples/order_vs_f`` and reads their ``analysis/dynamics.npz``. Per f: MSD(t) (SPEC §4,
+centre of mass removed, every origin of the steady window), its long-time slope (a power law
+fitted over the last ``LATE`` of the lags, range recorded) and, for solids, MSD(t_max) / (2
+<u^2>), which tends to 1 when the particles only rattle about their sites.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+from order_vs_f.run import MODELS  # noqa: E402
+from order_vs_f.run import SCENE as ORDER  # noqa: E402
+
+#: The long-time slope is fitted over lags in [LATE * t_max, t_max].
+LATE = 0.2
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model and f: the long-time MSD slope with its fit range, the arrest ratio."""
+    out: dict = {"late_fraction": LATE, "models": {}}
+    arrays: dict = {}
+    for model in MODELS:
+        part = parts[model]
+        points = []
+        arrays[model] = []
+        for f in part.values("f"):
+            runs = part.select(f=f)
+            run = runs[0]
+            dyn = run.npz("dynamics")
+            t, msd = dyn["t"], dyn["msd"]
+            fit = sr.power_law(t, msd, LATE * t.max(), t.max())
+            order = sr.order_point(runs)
+            point = {"f": f, "slope": fit["slope"], "slope_error": fit["slope_error"],
+                     "fit_range": fit["range"], "msd_final": float(msd[-1]),
+                     "Fs_final": float(dyn["Fs"][-1]), "Psi_6": order["Psi_6"],
+                     "u2": order.get("u2"), "seed": run.params.get("seed")}
+            if order["Psi_6"] >= sr.SOLID_PSI6 and order.get("u2"):
+                point["arrest_ratio"] = float(msd[-1] / (2.0 * order["u2"]))
+            points.append(point)
+            arrays[model].append((f, t, msd))
+        out["models"][model] = {"points": points}
+    out["_arrays"] = arrays
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """MSD(t) per f, log-log, one panel per model, with t and t^0 guides."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    for ax, model in zip(axes, MODELS, strict=True):
+        curves = arrays[model]
+        colours = plt.cm.viridis(np.linspace(0, 0.9, len(curves)))
+        for (f, t, msd), c in zip(curves, colours, strict=True):
+            ax.loglog(t, msd, color=c, label=f"f = {f:g}")
+        t = curves[0][1]
+        ax.loglog(t, 0.5 * np.max([m[-1] for _, _, m in curves]) * t / t[-1], "k:", lw=0.8,
+                  label=r"$\propto t$")
+        part = summary["parts"][model]
+        ax.set_title(f"{model}, N = {part['N'][0]}", fontsize=10)
+        ax.set_xlabel("t")
+        ax.legend(frameon=False, fontsize=7, ncol=2)
+    axes[0].set_ylabel("MSD(t)")
+    fig.suptitle(f"MSD vs f ({summary['preset']} preset): plateau in the solid, slope 1 in the "
+                 "liquid", fontsize=10)
+    fig.tight_layout()
+    path = out / "msd_vs_f.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(name="msd_vs_f", parts=ORDER.parts, analyse=analyse, draw=draw,
+                    smoke=ORDER.smoke, shares="order_vs_f")
+
+if __name__ == "__main__":
+    sr.main(SCENE)

@@ -1,0 +1,89 @@
+"""SPEC §5 "order vs f": Psi_6 and Psi_q0 of jtVM (N = 108) and pABP against f, dropping
+together at melting.
+
+    python examples/order_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+
+Per f: Psi_6, Psi_q0 and <u^2> over the steady window (the run's second half) with their errors
+(over seeds, or block errors of one seed), the plateau tests of |psi_6|(t) and <u^2>(t), and
+the melting interval of each model (where Psi_6 and Psi_q0 cross 1/2).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+MODELS = ("jtvm", "pabp")
+#: Order parameters cross this value at the melting interval.
+THRESHOLD = 0.5
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model and f: order parameters with errors, plateau tests; melting intervals."""
+    out: dict = {"threshold": THRESHOLD, "models": {}}
+    for model in MODELS:
+        part = parts[model]
+        points = []
+        for f in part.values("f"):
+            point = sr.order_point(part.select(f=f))
+            points.append({"f": f, **point})
+        f = [p["f"] for p in points]
+        out["models"][model] = {
+            "points": points,
+            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points], THRESHOLD),
+            "melting_interval_Psi_q0": sr.melting_interval(f, [p["Psi_q0"] for p in points],
+                                                           THRESHOLD),
+            "all_steady": all(p["steady"] for p in points),
+        }
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """Two panels, jtVM and pABP: Psi_6 and Psi_q0 against f, the melting interval shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, model in zip(axes, MODELS, strict=True):
+        m = summary["models"][model]
+        pts = m["points"]
+        f = [p["f"] for p in pts]
+        for key, label in (("Psi_6", r"$\Psi_6$"), ("Psi_q0", r"$\Psi_{q_0}$")):
+            ax.errorbar(f, [p[key] for p in pts], [p[f"{key}_err"] or 0 for p in pts],
+                        marker="o", ms=4, capsize=2, label=label)
+        if m["melting_interval"]:
+            ax.axvspan(*m["melting_interval"], color="0.85", zorder=0,
+                       label=rf"$\Psi_6$ crosses {THRESHOLD}")
+        part = summary["parts"][model]
+        ax.set_title(f"{model}, N = {part['N'][0]}, t = {part['duration']:g}", fontsize=10)
+        ax.set_xlabel("f (study's convention)" if model == "pabp" else "f (tension amplitude)")
+        ax.set_ylim(-0.02, 1.05)
+        ax.legend(frameon=False, fontsize=8)
+    axes[0].set_ylabel("order parameter")
+    fig.suptitle(f"order vs f ({summary['preset']} preset)", fontsize=10)
+    fig.tight_layout()
+    path = out / "order_vs_f.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="order_vs_f",
+    parts={model: HERE for model in MODELS},
+    analyse=analyse,
+    draw=draw,
+    smoke={
+        "pabp": {"scene": {"duration": 400.0}, "grid": {"f": [0.05, 0.2]}},
+        "jtvm": {"scene": {"duration": 300.0}, "grid": {"f": [0.005, 0.08]}},
+    },
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

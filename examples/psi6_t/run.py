@@ -1,0 +1,80 @@
+"""SPEC §5 "psi_6(t)": |<psi_6>|(t) of pABP at the study's f = 0.11 and 0.112 from the
+perfect lattice: is a steady state reached?
+
+    python examples/psi6_t/run.py --preset small|paper [-o DIR] [--publish]
+
+Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run), the
+plateau tests of |psi_6|(t) and <u^2>(t) over the steady window (its two halves agree within
+2 combined block errors), Psi_6 and <u^2> with errors, and t_plateau, the first time the series
+is within 3 block errors of the steady window's mean.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per f: the series, the plateau tests, and when the plateau is reached."""
+    part = parts["pabp"]
+    points, curves = [], []
+    for f in part.values("f"):
+        runs = part.select(f=f)
+        order = sr.order_point(runs)
+        ts = runs[0].npz("timeseries")
+        t, psi6 = ts["t"], ts["psi6"]
+        band = 3.0 * max(order["Psi_6_err"], 1e-12)
+        inside = np.flatnonzero(np.abs(psi6 - order["Psi_6"]) <= band)
+        points.append({
+            "f": f, "t": t, "psi6": psi6,
+            "t_plateau": float(t[inside[0]]) if inside.size else None,
+            **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err", "u2",
+                                     "u2_err", "plateau", "steady")},
+        })
+        curves.append((f, t, psi6, order["Psi_6"], order["Psi_6_err"]))
+    return {"points": points, "all_steady": all(p["steady"] for p in points),
+            "_arrays": {"curves": curves}}
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """|psi_6|(t) per f with the steady window's mean +- error."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    for c, (f, t, psi6, mean, err) in enumerate(arrays["curves"]):
+        ax.plot(t, psi6, "o-", ms=3, color=f"C{c}", label=f"f = {f:g}")
+        ax.axhspan(mean - err, mean + err, color=f"C{c}", alpha=0.25)
+    ax.axvspan(t[len(t) // 2], t[-1], color="0.92", zorder=0, label="steady window")
+    ax.set_xlabel("t")
+    ax.set_ylabel(r"$|\langle\psi_6\rangle|(t)$")
+    N = summary["parts"]["pabp"]["N"][0]
+    ax.set_title(f"pABP N = {N} from the lattice ({summary['preset']} preset; study's f)",
+                 fontsize=10)
+    ax.legend(frameon=False, fontsize=8)
+    fig.tight_layout()
+    path = out / "psi6_t.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="psi6_t",
+    parts={"pabp": HERE},
+    analyse=analyse,
+    draw=draw,
+    smoke={"pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 600.0}}},
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

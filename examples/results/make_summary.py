@@ -1,0 +1,130 @@
+"""Build ``examples/results/summary.json`` (issue 8 §3) from the committed scene summaries in
+``examples/results/runs/<scene>.json`` (written by ``examples/<scene>/run.py --publish``).
+
+    python examples/results/make_summary.py
+
+Every number is copied from those summaries by the rules below, none typed in; each entry
+says where it came from ("sources": scene and part), at which sizes ("N"), for how long
+("duration"), with which seeds, in which convention, at what cost ("wall_s": the seconds of
+the runs and their analyses, one core each, summed over the parts used) and from which preset
+("preset": "small" for what this repository commits; a cluster's paper runs replace them).
+
+- ``u2_inf``, ``u2_inf_err`` (pABP, jtVM) and ``C_f``, ``C_f_err``, ``eta``, ``eta_err`` (ABP,
+  SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with their N range
+  and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not hold);
+- ``melting_interval``: where Psi_6 crosses 1/2 on the f grid: pABP and jtVM from
+  ``order_vs_f``, ABP from ``c6_cq0_vs_f`` (its f grid through ABP melting);
+- ``sq_exponent`` (+ ``_err``, ``_q_range``): the small-q exponent of S(q) (``sq_over_f2``),
+  pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05.
+
+f is in the study's convention (pABP: the applied force is f / 2, SPEC §1).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RUNS = HERE / "runs"
+OUT = HERE / "summary.json"
+
+#: model -> the f of its headline numbers (the study's convention).
+HEADLINE_F = {"pabp": 0.1, "abp": 0.05, "jtvm": 0.02, "spvm": 0.02}
+
+
+def load(scene: str) -> dict:
+    path = RUNS / f"{scene}.json"
+    if not path.is_file():
+        sys.exit(f"{path} is missing: run python examples/{scene}/run.py --preset small "
+                 "--publish")
+    return json.loads(path.read_text())
+
+
+def point(points: list[dict], f: float) -> dict:
+    for p in points:
+        if abs(p["f"] - f) <= 1e-12:
+            return p
+    raise KeyError(f"no point at f = {f} in {[p['f'] for p in points]}")
+
+
+class Entry:
+    """One model's entry, collecting its numbers and their provenance."""
+
+    def __init__(self, model: str) -> None:
+        self.model = model
+        self.values: dict = {"f": HEADLINE_F[model]}
+        self.sources: list[dict] = []
+
+    def use(self, summary: dict, part: str, quantities: list[str]) -> None:
+        prov = summary["parts"][part]
+        self.sources.append({
+            "scene": summary["scene"], "part": part, "sweep": prov["sweep"],
+            "preset": summary["preset"], "quantities": quantities, "N": prov["N"],
+            "duration": prov["duration"], "seeds": prov["seeds"],
+            "convention": prov["convention"], "wall_s": prov["run_seconds"],
+        })
+
+    def done(self) -> dict:
+        presets = sorted({s["preset"] for s in self.sources})
+        return {
+            **self.values,
+            "N": {s["scene"]: s["N"] for s in self.sources},
+            "duration": {s["scene"]: s["duration"] for s in self.sources},
+            "seeds": {s["scene"]: s["seeds"] for s in self.sources},
+            "convention": self.sources[0]["convention"],
+            "wall_s": sum(s["wall_s"] for s in self.sources),
+            "preset": presets[0] if len(presets) == 1 else presets,
+            "sources": self.sources,
+        }
+
+
+def build() -> dict:
+    u2 = load("u2_vs_N")
+    order = load("order_vs_f")
+    c6 = load("c6_cq0_vs_f")
+    sq = load("sq_over_f2")
+    out: dict = {}
+    for model in ("pabp", "abp", "jtvm", "spvm"):
+        e = Entry(model)
+        fit = u2["models"][model]["fit"]
+        keys = (["u2_inf", "u2_inf_err", "u2_inf_chi2_dof"] if model in ("pabp", "jtvm")
+                else ["C_f", "C_f_err", "C_f_chi2_dof", "eta", "eta_err"])
+        if model in ("pabp", "jtvm", "abp"):
+            keys.append("q0_sq")
+        e.values.update({k: fit[k] for k in keys})
+        e.values["u2_fit_N_range"] = fit["N_range"]
+        e.use(u2, model, keys)
+        if model in ("pabp", "jtvm"):
+            e.values["melting_interval"] = order["models"][model]["melting_interval"]
+            e.use(order, model, ["melting_interval"])
+        elif model == "abp":
+            e.values["melting_interval"] = c6["models"][model]["melting_interval"]
+            e.use(c6, model, ["melting_interval"])
+        if model in ("pabp", "abp"):
+            pts = sq["models"][model]["points"]
+            p = point(pts, HEADLINE_F[model])
+            e.values.update(sq_exponent=p["sq_exponent"], sq_exponent_err=p["sq_exponent_err"],
+                            sq_exponent_q_range=p["fit_q_range"], sq_phase=p["phase"])
+            names = ["sq_exponent"]
+            if model == "pabp":
+                liquid = point(pts, 0.2)
+                e.values.update(sq_exponent_liquid=liquid["sq_exponent"],
+                                sq_exponent_liquid_err=liquid["sq_exponent_err"],
+                                sq_exponent_liquid_q_range=liquid["fit_q_range"],
+                                sq_liquid_phase=liquid["phase"])
+                names.append("sq_exponent_liquid")
+            e.use(sq, model, names)
+        out[model] = e.done()
+    return out
+
+
+def main() -> None:
+    summary = build()
+    OUT.write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,74 @@
+"""SPEC §5 "snapshots": pABP at the study's f = 0.1 (solid), 0.112 (coexistence) and 0.15
+(liquid), coloured by arg psi_6, arg psi_q0 and the coordination z_i.
+
+    python examples/snapshots/run.py --preset small|paper [-o DIR] [--publish]
+
+Per f: Psi_6, Psi_q0 (errors: seeds or blocks) and the defect fraction (z_i != 6) of the last
+static frame, which the snapshots show.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per f: order parameters with errors and the defect fraction; the last static frame."""
+    part = parts["pabp"]
+    points, frames = [], []
+    for f in part.values("f"):
+        runs = part.select(f=f)
+        point = sr.order_point(runs)
+        points.append({"f": f, "Psi_6": point["Psi_6"], "Psi_6_err": point["Psi_6_err"],
+                       "Psi_q0": point["Psi_q0"], "Psi_q0_err": point["Psi_q0_err"],
+                       "defect_fraction": point["defect_fraction"], "steady": point["steady"],
+                       "plateau": point["plateau"]})
+        order = runs[0].npz("order")
+        frames.append((f, runs[0].summary["box"], order))
+    return {"points": points, "_arrays": {"frames": frames}}
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """Rows: f; columns: arg psi_6, arg psi_q0, z_i."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from openactive.figures.snapshots import plot_coordination, plot_phase
+
+    frames = arrays["frames"]
+    fig, axes = plt.subplots(len(frames), 3, figsize=(10, 3.3 * len(frames)), squeeze=False)
+    for row, ((f, box, order), point) in enumerate(zip(frames, summary["points"], strict=True)):
+        pos = order["positions"]
+        plot_phase(pos, box, order["psi6"], ax=axes[row, 0], D=2.0,
+                   title=rf"f = {f:g}: arg $\psi_6$ ($\Psi_6$ = {point['Psi_6']:.2f})")
+        plot_phase(pos, box, order["psi_q0"], ax=axes[row, 1], D=2.0,
+                   title=rf"arg $\psi_{{q_0}}$ ($\Psi_{{q_0}}$ = {point['Psi_q0']:.2f})")
+        plot_coordination(pos, box, order["z"], ax=axes[row, 2], D=2.0,
+                          title=f"z_i (defects {100 * point['defect_fraction']:.1f} %)")
+    part = summary["parts"]["pabp"]
+    fig.suptitle(f"pABP snapshots, N = {part['N'][0]}, t = {part['duration']:g} "
+                 f"({summary['preset']} preset; f in the study's convention)", fontsize=10)
+    fig.tight_layout()
+    path = out / "snapshots.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="snapshots",
+    parts={"pabp": HERE},
+    analyse=analyse,
+    draw=draw,
+    smoke={"pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 400.0, "output_every": 250}}},
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

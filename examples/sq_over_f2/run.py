@@ -1,0 +1,104 @@
+"""SPEC §5 "S(q)/f^2": S(0) > 0 for particle-wise ABP, S ~ q^2 (hyperuniform) for pair-wise
+pABP, in its solid and in its liquid.
+
+    python examples/sq_over_f2/run.py --preset small|paper [-o DIR] [--publish]
+
+Per run: the radial S(q) (``analysis/structure.npz``, shells dq = 0.01, SPEC §4), divided by
+the applied f^2 (f times force_prefactor, so that both models share one scale), and its
+small-q exponent: :func:`openactive.summary.small_q_slope` over the N_SHELLS smallest shells
+(fit range and slope error from the residuals recorded), with Psi_6 saying solid or liquid.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+MODELS = ("pabp", "abp")
+N_SHELLS = 10
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model and f: the small-q exponent of S(q) with its range, the phase."""
+    from openactive.summary import small_q_slope
+
+    out: dict = {"n_shells": N_SHELLS, "models": {}}
+    arrays: dict = {}
+    for model in MODELS:
+        part = parts[model]
+        points, curves = [], []
+        for f in part.values("f"):
+            runs = part.select(f=f)
+            fits = [small_q_slope(s["q_radial"], s["S_radial"], N_SHELLS)
+                    for s in (r.npz("structure") for r in runs)]
+            slopes = [fit["slope"] for fit in fits]
+            spread = sr.over_seeds(slopes) if len(runs) > 1 else None
+            order = sr.order_point(runs)
+            applied = f * runs[0].metadata["conventions"].get("force_prefactor", 1.0)
+            points.append({
+                "f": f, "applied_f": applied,
+                "sq_exponent": sum(slopes) / len(slopes),
+                "sq_exponent_err": spread["err"] if spread else fits[0]["slope_error"],
+                "sq_exponent_error": spread["error"] if spread else
+                "standard error of the least-squares slope (residuals, shells independent)",
+                "fit_q_range": fits[0]["q_range"], "fit_shells": fits[0]["n_shells"],
+                "phase": "solid" if order["Psi_6"] >= sr.SOLID_PSI6 else "liquid",
+                "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
+                "steady": order["steady"],
+            })
+            s = runs[0].npz("structure")
+            curves.append((f, applied, s["q_radial"], s["S_radial"]))
+        out["models"][model] = {"points": points}
+        arrays[model] = curves
+    out["_arrays"] = arrays
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """S(q)/f^2 of every run on log-log axes with q^2 and q^0 guides."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    c = 0
+    for model in MODELS:
+        for (f, applied, q, S), p in zip(arrays[model], summary["models"][model]["points"],
+                                         strict=True):
+            ok = (q > 0) & (S > 0)
+            ax.loglog(q[ok], S[ok] / applied**2, ".", ms=3, color=f"C{c}",
+                      label=f"{model} f = {f:g} ({p['phase']}): "
+                            rf"$q^{{{p['sq_exponent']:.2f} \pm {p['sq_exponent_err']:.2f}}}$")
+            c += 1
+    q = np.geomspace(0.15, 1.0, 10)
+    ax.loglog(q, 30 * q**2, "k--", lw=0.8, label=r"$q^2$")
+    ax.loglog(q, np.full_like(q, 3.0), "k:", lw=0.8, label=r"$q^0$")
+    ax.set_xlabel("q")
+    ax.set_ylabel(r"$S(q) / f^2$ (applied f)")
+    ax.set_xlim(right=3.0)
+    ax.legend(frameon=False, fontsize=7)
+    N = summary["parts"]["pabp"]["N"][0]
+    ax.set_title(f"S(q)/f^2, N = {N} ({summary['preset']} preset)", fontsize=10)
+    fig.tight_layout()
+    path = out / "sq_over_f2.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="sq_over_f2",
+    parts={model: HERE for model in MODELS},
+    analyse=analyse,
+    draw=draw,
+    smoke={"pabp": {"scene": {"duration": 400.0}}, "abp": {"scene": {"duration": 400.0}}},
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

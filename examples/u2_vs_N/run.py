@@ -1,0 +1,120 @@
+"""SPEC §5 "<u^2> vs N": pair-wise activity (pABP, jtVM) keeps <u^2> finite as N grows,
+particle-wise activity (ABP, SPVM) makes it grow as C^f log sqrt(N).
+
+    python examples/u2_vs_N/run.py --preset small|paper [-o DIR] [--publish]
+
+Per model and N: <u^2> over the steady window with its error (seeds, or blocks of one seed)
+and the plateau tests. Per model: :func:`openactive.analysis.u2_fit` weighted by 1/err^2 over
+the N range recorded: the constant <u^2>_inf, the one-parameter log law C^f log sqrt(N), each
+with its standard error (weighted least squares, sqrt(1 / sum w) and sqrt(1 / sum w x^2),
+x = log sqrt(N)) and its chi^2 per degree of freedom, eta = |q0|^2 C^f / 2, and which law fits
+better.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+import _scene_runner as sr  # noqa: E402
+
+MODELS = ("pabp", "jtvm", "abp", "spvm")
+PAIR_WISE = ("pabp", "jtvm")
+
+
+def u2_law(N, u2, err, q0_sq: float) -> dict:
+    """Both fits of <u^2>(N) with standard errors, chi^2/dof, the range, and eta."""
+    from openactive.analysis import u2_fit
+
+    N, u2, err = (np.asarray(v, dtype=np.float64) for v in (N, u2, err))
+    fit = u2_fit(N, u2, q0=math.sqrt(q0_sq), sigma=err)
+    w = 1.0 / err**2
+    x = np.log(np.sqrt(N))
+    dof = max(N.size - 1, 1)
+    return {
+        "N_range": [int(N.min()), int(N.max())],
+        "u2_inf": fit.constant, "u2_inf_err": float(np.sqrt(1.0 / w.sum())),
+        "u2_inf_chi2_dof": fit.constant_residual / dof,
+        "C_f": fit.C, "C_f_err": float(np.sqrt(1.0 / np.sum(w * x * x))),
+        "C_f_chi2_dof": fit.log_residual / dof,
+        "slope": fit.slope, "intercept": fit.intercept,
+        "eta": fit.eta, "eta_err": q0_sq * float(np.sqrt(1.0 / np.sum(w * x * x))) / 2.0,
+        "q0_sq": q0_sq, "preferred": fit.preferred,
+    }
+
+
+def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+    """Per model: <u^2>(N) with errors and plateau tests, and the fits."""
+    out: dict = {"models": {}}
+    for model in MODELS:
+        part = parts[model]
+        points = []
+        for n_x in part.values("n_x"):
+            runs = part.select(n_x=n_x)
+            points.append({"N": int(runs[0].row["N"]), **sr.order_point(runs)})
+        N = [p["N"] for p in points]
+        q0_sq = points[-1]["q0_sq"]  # the largest N's Bragg peak
+        fit = u2_law(N, [p["u2"] for p in points], [p["u2_err"] for p in points], q0_sq)
+        out["models"][model] = {"points": points, "fit": fit,
+                                "all_steady": all(p["steady"] for p in points),
+                                "expected": "constant" if model in PAIR_WISE else "log"}
+    return out
+
+
+def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
+    """<u^2>(N) per model with the fitted constant (pair-wise) or C^f log sqrt(N) law."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    for ax, group in zip(axes, (("pabp", "abp"), ("jtvm", "spvm")), strict=True):
+        for c, model in enumerate(group):
+            m = summary["models"][model]
+            N = np.array([p["N"] for p in m["points"]], dtype=float)
+            ax.errorbar(N, [p["u2"] for p in m["points"]], [p["u2_err"] for p in m["points"]],
+                        fmt="o", color=f"C{c}", capsize=2, label=model)
+            fit = m["fit"]
+            grid = np.geomspace(N.min(), N.max(), 50)
+            if m["expected"] == "constant":
+                ax.plot(grid, np.full_like(grid, fit["u2_inf"]), "--", color=f"C{c}",
+                        label=rf"$\langle u^2\rangle_\infty$ = {fit['u2_inf']:.3g}")
+            else:
+                ax.plot(grid, fit["C_f"] * np.log(np.sqrt(grid)), "--", color=f"C{c}",
+                        label=rf"$C^f \log\sqrt{{N}}$, $C^f$ = {fit['C_f']:.3g}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("N")
+        ax.legend(frameon=False, fontsize=8)
+    axes[0].set_ylabel(r"$\langle u^2 \rangle$")
+    axes[0].set_title("disks, tau = 25 (pABP f = 0.1 study's, ABP f = 0.05)", fontsize=9)
+    axes[1].set_title("tissues, f = 0.02, tau = 5", fontsize=9)
+    fig.suptitle(f"<u^2> vs N ({summary['preset']} preset)", fontsize=10)
+    fig.tight_layout()
+    path = out / "u2_vs_N.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+SCENE = sr.SceneDef(
+    name="u2_vs_N",
+    parts={model: HERE for model in MODELS},
+    analyse=analyse,
+    draw=draw,
+    smoke={
+        "pabp": {"scene": {"duration": 500.0}, "zip": {"n_x": [8, 16], "n_y": [8, 16]}},
+        "abp": {"scene": {"duration": 500.0}, "zip": {"n_x": [8, 16], "n_y": [8, 16]}},
+        "jtvm": {"scene": {"duration": 1000.0}, "zip": {"n_x": [6, 8], "n_y": [6, 8]}},
+        "spvm": {"scene": {"duration": 1000.0}, "zip": {"n_x": [6, 8], "n_y": [6, 8]}},
+    },
+)
+
+if __name__ == "__main__":
+    sr.main(SCENE)

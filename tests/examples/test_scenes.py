@@ -1,0 +1,209 @@
+"""The study's scenes (``examples/<scene>/run.py``, SPEC §5) at their ``smoke`` preset (the
+``small`` preset with shorter runs): each runs, writes its summary and figure, and its numbers
+fall inside the ranges the physics gives (not frozen values). One LocalCluster of 2 workers
+serves every scene; scenes that share runs (MSD vs f, C_q0(r)) reuse them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+sys.path.insert(0, str(EXAMPLES))
+sr = importlib.import_module("_scene_runner")
+
+#: Bragg peaks |q0|^2 of the reference lattices: disks at phi = 1 (a^2 sqrt(3)/2 = pi (D/2)^2,
+#: D = 2) and tissues of unit cells (a^2 sqrt(3)/2 = A0 = 1); q0 = 4 pi / (sqrt(3) a).
+A_DISK = math.sqrt(2.0 * math.pi / math.sqrt(3.0))
+A_CELL = math.sqrt(2.0 / math.sqrt(3.0))
+Q0_SQ = {m: (4.0 * math.pi / (math.sqrt(3.0) * a)) ** 2
+         for m, a in (("pabp", A_DISK), ("abp", A_DISK), ("jtvm", A_CELL), ("spvm", A_CELL))}
+
+
+def scene(name: str):
+    return importlib.import_module(f"{name}.run").SCENE
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0", silence_logs=logging.ERROR)
+    yield cluster.scheduler_address
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def outputs(tmp_path_factory):
+    """One output root per scene that owns runs (shared by the scenes that reuse them)."""
+    root = tmp_path_factory.mktemp("scenes")
+    return lambda owner: root / owner
+
+
+def run(name: str, scheduler, outputs) -> dict:
+    s = scene(name)
+    out = outputs(s.shares or s.name)
+    summary = sr.run_scene(s, "smoke", out, client=scheduler, progress=False)
+    written = json.loads((out / name / "summary.json").read_text())
+    assert written == summary
+    assert summary["preset"] == "smoke" and summary["scene"] == name
+    for fig in summary["figures"]:
+        assert (out / name / fig).stat().st_size > 10_000  # a drawn PNG
+    for part in summary["parts"].values():  # provenance of every part
+        assert part["N"] and part["duration"] > 0 and part["seeds"] and part["convention"]
+        assert part["run_seconds"] > 0
+    assert "/tmp" not in json.dumps(summary)  # no absolute paths of this machine
+    return summary
+
+
+def by_f(points: list[dict]) -> dict[float, dict]:
+    return {p["f"]: p for p in points}
+
+
+def assert_errors(point: dict, *keys: str) -> None:
+    for k in keys:
+        err = point[f"{k}_err"]
+        assert err is not None and 0 < err < 0.5 * max(abs(point[k]), 1e-3), (k, point)
+
+
+def test_order_vs_f(scheduler, outputs):
+    s = run("order_vs_f", scheduler, outputs)
+    assert s["parts"]["pabp"]["convention"]["force_prefactor"] == 0.5  # the study's f
+    pabp, jtvm = (by_f(s["models"][m]["points"]) for m in ("pabp", "jtvm"))
+    assert s["parts"]["jtvm"]["N"] == [108]
+    # solids (the study's pABP f = 0.05; jtVM f = 0.005): bond and translational order
+    for p in (pabp[0.05], jtvm[0.005]):
+        assert p["Psi_6"] > 0.9 and p["Psi_q0"] > 0.9, p
+        assert p["plateau"]["psi_6"][0]["first"][1] > 0  # a plateau test with errors
+        assert_errors(p, "Psi_6", "Psi_q0", "u2")
+    # liquids (pABP f = 0.2, jtVM f = 0.08): both order parameters drop together
+    for p in (pabp[0.2], jtvm[0.08]):
+        assert p["Psi_6"] < 0.5 and p["Psi_q0"] < 0.5, p
+    assert s["models"]["pabp"]["melting_interval"] == [0.05, 0.2]
+    assert s["models"]["jtvm"]["melting_interval"] == [0.005, 0.08]
+    # q0 at the first Bragg peak of the lattice (the reciprocal grid resolves it exactly)
+    assert pabp[0.05]["q0_sq"] == pytest.approx(Q0_SQ["pabp"], rel=1e-2)
+    assert jtvm[0.005]["q0_sq"] == pytest.approx(Q0_SQ["jtvm"], rel=2e-2)
+
+
+def test_msd_vs_f(scheduler, outputs):
+    s = run("msd_vs_f", scheduler, outputs)
+    for model, solid, liquid in (("pabp", 0.05, 0.2), ("jtvm", 0.005, 0.08)):
+        pts = by_f(s["models"][model]["points"])
+        p = pts[solid]
+        # arrest: the MSD saturates at 2 <u^2> (positions decorrelate about fixed sites)
+        assert p["slope"] < 0.25, p
+        assert 0.5 < p["arrest_ratio"] < 1.2, p
+        # the liquid diffuses: slope 1, up to the persistence (~2 tau) overshoot and caging
+        q = pts[liquid]
+        assert 0.7 < q["slope"] < 1.4, q
+        assert q["fit_range"][1] > q["fit_range"][0] > 0
+
+
+def test_snapshots(scheduler, outputs):
+    s = run("snapshots", scheduler, outputs)
+    pts = by_f(s["points"])
+    assert pts[0.1]["Psi_6"] > 0.9 and pts[0.1]["defect_fraction"] < 0.01  # solid
+    assert pts[0.15]["Psi_6"] < 0.5 and pts[0.15]["defect_fraction"] > 0.1  # liquid
+
+
+def test_u2_vs_N(scheduler, outputs):
+    s = run("u2_vs_N", scheduler, outputs)
+    for model in ("pabp", "abp", "jtvm", "spvm"):
+        m = s["models"][model]
+        assert len(m["points"]) >= 2
+        for p in m["points"]:
+            assert p["Psi_6"] > 0.8, (model, p)  # weakly driven solids
+            assert_errors(p, "u2")
+        fit = m["fit"]
+        assert fit["N_range"][0] < fit["N_range"][1]
+        assert fit["u2_inf_err"] > 0 and fit["C_f_err"] > 0
+        assert fit["eta"] == pytest.approx(fit["q0_sq"] * fit["C_f"] / 2, rel=1e-12)
+        assert fit["q0_sq"] == pytest.approx(Q0_SQ[model], rel=2e-2)
+    # pair-wise pABP: <u^2> does not grow with N beyond its errors; ABP's grows
+    p = s["models"]["pabp"]["points"]
+    assert abs(p[-1]["u2"] - p[0]["u2"]) < 0.15 * p[0]["u2"]
+    a = s["models"]["abp"]["points"]
+    assert a[-1]["u2"] - a[0]["u2"] > 3 * math.hypot(a[-1]["u2_err"], a[0]["u2_err"])
+
+
+def test_cq0_r(scheduler, outputs):
+    s = run("cq0_r", scheduler, outputs)
+    for model in ("pabp", "jtvm"):
+        m = s["models"][model]
+        # long-range order: C_q0 levels off at exp(-|q0|^2 <u^2>_inf / 2) of the u2 fit, within
+        # 4 combined standard errors and the Gaussian approximation's O((q0^2 u2 / 2)^2) < 1e-2
+        assert m["tail"] > 0.7
+        tol = 4 * math.hypot(m["tail_err"], m["predicted_tail_err"]) + 1e-2
+        assert m["tail"] == pytest.approx(m["predicted_tail"], abs=tol), m
+    for model in ("abp", "spvm"):
+        m = s["models"][model]
+        assert m["predicted_eta"] > 0 and m["power_law"]["range"][0] > 0
+        assert m["power_law"]["slope"] < 0.05  # C_q0 does not grow with r
+
+
+def test_c6_cq0_vs_f(scheduler, outputs):
+    s = run("c6_cq0_vs_f", scheduler, outputs)
+    for model, solid, liquid in (("pabp", 0.05, 0.2), ("abp", 0.02, 0.2)):
+        pts = by_f(s["models"][model]["points"])
+        assert pts[solid]["C6_tail"] > 0.8 and pts[solid]["Cq0_tail"] > 0.6, pts[solid]
+        assert pts[liquid]["C6_tail"] < 0.3 and pts[liquid]["Cq0_tail"] < 0.3, pts[liquid]
+        assert s["models"][model]["melting_interval"] == [solid, liquid]
+
+
+def test_sq_over_f2(scheduler, outputs):
+    s = run("sq_over_f2", scheduler, outputs)
+    solid = by_f(s["models"]["pabp"]["points"])[0.1]
+    abp = by_f(s["models"]["abp"]["points"])[0.05]
+    assert solid["phase"] == "solid" and abp["phase"] == "solid"
+    # hyperuniform pair-wise solid: S ~ q^2 (slope > 1 beyond twice the fit error)
+    assert solid["sq_exponent"] - 2 * solid["sq_exponent_err"] > 1.0, solid
+    # particle-wise: S(0) > 0, slope 0 within the fit error (and a margin for the finite q)
+    assert abs(abp["sq_exponent"]) < 2 * abp["sq_exponent_err"] + 0.5, abp
+    for p in (solid, abp):
+        assert p["fit_q_range"][0] > 0 and p["fit_shells"] >= 3
+
+
+def test_dynamics(scheduler, outputs):
+    s = run("dynamics", scheduler, outputs)
+    abp = by_f(s["models"]["abp"]["points"])
+    pabp = by_f(s["models"]["pabp"]["points"])
+    # ABP f = 0.2: a liquid; from 5 persistence times on its MSD slope is 1, up to the
+    # persistent walk's 1 + 2 tau / t (< 1.25) and caging
+    liquid = abp[0.2]
+    assert liquid["Psi_6"] < 0.5 and liquid["tau_alpha"] is not None
+    assert 0.8 < liquid["msd_slope"] < 1.3, liquid
+    assert liquid["msd_fit_range"][0] >= 5 * 2 * 25.0
+    # the solids stay arrested over the window: F_s does not decay
+    for p in (abp[0.05], pabp[0.05]):
+        assert p["arrested"] and p["Fs_final"] > 0.8, p
+    assert pabp[0.2]["tau_alpha"] is not None
+    assert s["models"]["abp"]["dynamical_melting_interval"] == [0.05, 0.2]
+
+
+def test_psi6_t(scheduler, outputs):
+    s = run("psi6_t", scheduler, outputs)
+    for p in s["points"]:
+        assert p["psi6"][0] == pytest.approx(1.0, abs=1e-9)  # the ordered start
+        assert 0.5 < p["psi6"][-1] < 1.0  # disordered a little, still a solid at N = 256
+        assert isinstance(p["steady"], bool) and p["plateau"]["psi_6"][0]["first"][1] > 0
+        assert p["t_plateau"] is not None and p["t_plateau"] < p["t"][-1]
+
+
+def test_theory(outputs):
+    s = run("theory", None, outputs)
+    # exact stationary samples against the exact lattice sums: z-scores of independent frames
+    # are N(0, 1); 14 of them stay within 4 sigma (fixed seeds)
+    assert s["n_samples"] == 14 and s["max_abs_z"] < 4.0
+    for c in s["curves"]:
+        assert (c["u2_inf"] is None) != (c["log_slope"] is None)
+        assert c["noise"] != "stress" or c["u2_inf"] > 0  # pair-wise: a finite limit
+        assert c["noise"] != "force" or c["log_slope"] > 0  # particle-wise: log growth
