@@ -80,8 +80,9 @@ SCENE = sr.SceneDef(
     analyse=analyse,
     draw=draw,
     smoke={
-        "pabp": {"scene": {"duration": 400.0}, "grid": {"f": [0.05, 0.2]}},
-        "jtvm": {"scene": {"duration": 300.0}, "grid": {"f": [0.005, 0.08]}},
+        # the small preset's durations: MSD vs f needs lags past the solid's saturation
+        "pabp": {"grid": {"f": [0.05, 0.2]}},
+        "jtvm": {"grid": {"f": [0.005, 0.08]}},
     },
 )
 

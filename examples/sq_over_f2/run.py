@@ -97,7 +97,7 @@ SCENE = sr.SceneDef(
     parts={model: HERE for model in MODELS},
     analyse=analyse,
     draw=draw,
-    smoke={"pabp": {"scene": {"duration": 400.0}}, "abp": {"scene": {"duration": 400.0}}},
+    smoke={},  # the small preset: shorter runs leave the small-q exponent too uncertain
 )
 
 if __name__ == "__main__":

@@ -166,8 +166,9 @@ def test_sq_over_f2(scheduler, outputs):
     assert solid["phase"] == "solid" and abp["phase"] == "solid"
     # hyperuniform pair-wise solid: S ~ q^2 (slope > 1 beyond twice the fit error)
     assert solid["sq_exponent"] - 2 * solid["sq_exponent_err"] > 1.0, solid
-    # particle-wise: S(0) > 0, slope 0 within the fit error (and a margin for the finite q)
-    assert abs(abp["sq_exponent"]) < 2 * abp["sq_exponent_err"] + 0.5, abp
+    # particle-wise: S(0) > 0, so the exponent is at most 0 within twice its error (the
+    # linear theory's flat S; S rising towards q -> 0 while the longest modes creep is below)
+    assert abp["sq_exponent"] < 2 * abp["sq_exponent_err"], abp
     for p in (solid, abp):
         assert p["fit_q_range"][0] > 0 and p["fit_shells"] >= 3
 
