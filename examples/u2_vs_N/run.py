@@ -8,7 +8,9 @@ and the plateau tests. Per model: :func:`openactive.analysis.u2_fit` weighted by
 the N range recorded: the constant <u^2>_inf, the one-parameter log law C^f log sqrt(N), each
 with its standard error (weighted least squares, sqrt(1 / sum w) and sqrt(1 / sum w x^2),
 x = log sqrt(N)) and its chi^2 per degree of freedom, eta = |q0|^2 C^f / 2, and which law fits
-better.
+better. Per point also the fit-free linear response of :mod:`openactive.theory` at the same
+N, f, tau and conventions, with the ratio measured / predicted; it is drawn (thin lines) only
+where it holds (:data:`LINEAR_F_MAX`): the disks, not the tissues at f = 0.02.
 """
 
 from __future__ import annotations
@@ -48,15 +50,44 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
     }
 
 
+#: Where the linear response of :mod:`openactive.theory` holds (README, ``benchmarks/RESULTS.md``):
+#: the disk crystal up to an applied f ~ 0.04-0.05; the vertex tiling at s0 = 3.72 only for
+#: f of order 1e-4 (its shear modulus is 2.3e-3).
+LINEAR_F_MAX = {"abp": 0.05, "pabp": 0.05, "jtvm": 1e-4, "spvm": 1e-4}
+
+
+def linear_response(run: sr.Run) -> dict:
+    """The fit-free linear-response <u^2> of the run's model at its N, f, tau and conventions
+    (:func:`openactive.theory.disk_u2` / :func:`~openactive.theory.vertex_u2`), and whether its
+    applied f is inside the linear range."""
+    from openactive import theory
+
+    meta = run.metadata
+    conv = meta.get("conventions", {})
+    scene = run.trajectory().scene
+    model, n_x, n_y = scene["model"], int(scene["n_x"]), int(scene["n_y"])
+    f, tau = float(scene["f"]), float(scene["tau"])
+    prefactor = float(conv.get("force_prefactor", scene.get("force_prefactor", 1.0)))
+    if model in ("abp", "pabp"):
+        u2 = theory.disk_u2(n_x, n_y, f, tau, model, prefactor=prefactor, D_r=scene.get("D_r"))
+    else:
+        u2 = theory.vertex_u2(n_x, n_y, f * prefactor, tau, model, D_r=scene.get("D_r"))
+    return {"u2": float(u2), "applied_f": f * prefactor,
+            "in_linear_range": bool(f * prefactor <= LINEAR_F_MAX[model])}
+
+
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
-    """Per model: <u^2>(N) with errors and plateau tests, and the fits."""
+    """Per model: <u^2>(N) with errors and plateau tests, the linear response, the fits."""
     out: dict = {"models": {}}
     for model in MODELS:
         part = parts[model]
         points = []
         for n_x in part.values("n_x"):
             runs = part.select(n_x=n_x)
-            points.append({"N": int(runs[0].row["N"]), **sr.order_point(runs)})
+            point = {"N": int(runs[0].row["N"]), **sr.order_point(runs)}
+            lr = linear_response(runs[0])
+            point["linear_response"] = {**lr, "ratio": point["u2"] / lr["u2"]}
+            points.append(point)
         N = [p["N"] for p in points]
         q0_sq = points[-1]["q0_sq"]  # the largest N's Bragg peak
         fit = u2_law(N, [p["u2"] for p in points], [p["u2_err"] for p in points], q0_sq)
@@ -80,6 +111,10 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
             N = np.array([p["N"] for p in m["points"]], dtype=float)
             ax.errorbar(N, [p["u2"] for p in m["points"]], [p["u2_err"] for p in m["points"]],
                         fmt="o", color=f"C{c}", capsize=2, label=model)
+            lr = [p["linear_response"] for p in m["points"]]
+            if all(x["in_linear_range"] for x in lr):
+                ax.plot(N, [x["u2"] for x in lr], "-", color=f"C{c}", lw=0.8, alpha=0.7,
+                        label="linear response (no fit)")
             fit = m["fit"]
             grid = np.geomspace(N.min(), N.max(), 50)
             if m["expected"] == "constant":
