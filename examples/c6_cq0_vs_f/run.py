@@ -76,8 +76,11 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0, 1].set_title(r"$C_{q_0}(r)$", fontsize=10)
     for ax in axes[1]:
         ax.set_xlabel("r")
+    from matplotlib.ticker import NullFormatter
+
     for ax in axes.ravel():
         ax.set_ylim(1e-3, 1.5)
+        ax.xaxis.set_minor_formatter(NullFormatter())
     fig.suptitle(f"correlations through melting ({summary['preset']} preset; pABP f in the "
                  "study's convention)", fontsize=10)
     fig.tight_layout()

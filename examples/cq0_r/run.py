@@ -74,13 +74,14 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     for ax, group in zip(axes, (("pabp", "abp"), ("jtvm", "spvm")), strict=True):
         for c, model in enumerate(group):
             r, cq0, _ = arrays[model]
             m = summary["models"][model]
-            ax.loglog(r, cq0, ".", ms=3, color=f"C{c}", label=f"{model}, N = {m['N']}")
+            ax.semilogx(r, cq0, ".", ms=3, color=f"C{c}", label=f"{model}, N = {m['N']}")
             if "predicted_tail" in m:
                 ax.axhline(m["predicted_tail"], color=f"C{c}", ls="--", lw=1,
                            label=r"$e^{-|q_0|^2\langle u^2\rangle_\infty/2}$")
@@ -88,10 +89,11 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
                 lo = m["power_law"]["range"][0]
                 anchor = float(np.interp(lo, r, cq0))
                 rr = r[r >= lo]
-                ax.loglog(rr, anchor * (rr / lo) ** -m["predicted_eta"], "--", color=f"C{c}",
+                ax.semilogx(rr, anchor * (rr / lo) ** -m["predicted_eta"], "--", color=f"C{c}",
                           lw=1, label=rf"$r^{{-\eta}}$, $\eta = |q_0|^2 C^f/2$ = "
                                       f"{m['predicted_eta']:.3g}")
         ax.set_xlabel("r")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.legend(frameon=False, fontsize=7)
     axes[0].set_ylabel(r"$C_{q_0}(r)$")
     axes[0].set_title("disks", fontsize=9)
