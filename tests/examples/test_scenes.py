@@ -208,3 +208,29 @@ def test_theory(outputs):
         assert (c["u2_inf"] is None) != (c["log_slope"] is None)
         assert c["noise"] != "stress" or c["u2_inf"] > 0  # pair-wise: a finite limit
         assert c["noise"] != "force" or c["log_slope"] > 0  # particle-wise: log growth
+
+
+def test_results_summary_is_rebuilt_from_the_committed_runs():
+    """``examples/results/summary.json`` is what make_summary.py builds from runs/*.json (no
+    number typed in), in the form of issue 8 §3, each entry with its provenance."""
+    make = importlib.import_module("results.make_summary")
+    built = make.build()
+    committed = json.loads((EXAMPLES / "results" / "summary.json").read_text())
+    assert json.loads(json.dumps(built)) == committed
+    u2 = json.loads((EXAMPLES / "results" / "runs" / "u2_vs_N.json").read_text())
+    order = json.loads((EXAMPLES / "results" / "runs" / "order_vs_f.json").read_text())
+    want = {"pabp": ("u2_inf", "u2_inf_err", "q0_sq", "melting_interval", "sq_exponent"),
+            "abp": ("C_f", "C_f_err", "eta", "q0_sq", "melting_interval", "sq_exponent"),
+            "jtvm": ("u2_inf", "q0_sq", "melting_interval"), "spvm": ("C_f", "eta")}
+    for model, keys in want.items():
+        entry = committed[model]
+        assert entry["f"] == make.HEADLINE_F[model]
+        for k in (*keys, "N", "duration", "seeds", "convention", "wall_s"):
+            assert entry[k] is not None, (model, k)
+        assert entry["preset"] == "small"
+        for k in ("u2_inf", "C_f", "eta", "q0_sq"):
+            if k in keys:
+                assert entry[k] == u2["models"][model]["fit"][k]
+    assert committed["pabp"]["melting_interval"] == order["models"]["pabp"]["melting_interval"]
+    assert committed["pabp"]["convention"]["force_prefactor"] == 0.5
+    assert committed["spvm"]["convention"]["D_r"] == pytest.approx(0.2)  # 1/tau, the study's
