@@ -8,14 +8,13 @@ import os
 # OpenMM's threads or another process hold a core; waiting passively costs microseconds.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
+from openactive._version import __version__
 from openactive.errors import NotComputedError, SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.scene import Scene
 from openactive.simulation import Simulation
 from openactive.sweep import Sweep
 from openactive.trajectory.reader import Trajectory
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Frame",

@@ -17,3 +17,7 @@ class SimulationError(RuntimeError):
 
 class NotComputedError(AttributeError):
     """A result property was read before ``compute()`` was called."""
+
+
+class SweepError(ValueError):
+    """A sweep file is malformed: the message names the table, the key and what is allowed."""

@@ -115,6 +115,19 @@ def _tau(default: float) -> Parameter:
     return _p("tau", "real", default, "persistence time [time]", low=0.0, low_open=True)
 
 
+def _dt(default: float, why: str) -> Parameter:
+    return _p("dt", "real", default, f"time step [time]; {why}", low=0.0, low_open=True)
+
+
+#: Default steps, from the speed-accuracy chart (docs/speed_accuracy.png): the cheapest setting
+#: whose <u^2> error is within 1 % of the exact value (Euler; Heun is never cheaper there).
+_DT_DISK = _dt(0.1, "default: Euler's error of <u^2> is +0.1 % (docs/speed_accuracy.png), "
+               "the stability bound 0.34 at phi = 1")
+_DT_VERTEX = _dt(0.05, "default: error of <u^2> +0.01 %, T1 counts steady up to 0.05 "
+                 "(docs/stability.md); the study's engine used 0.01")
+_DT_LATTICE = _dt(0.01, "the output cadence only: the update is exact for any dt")
+
+
 _D_R = _p("D_r", "real", None, "rotational diffusion [1/time]; unset = 1/(2 tau) (SPEC §1); "
           "the study's vertex engine used 1/tau", low=0.0)
 _INTEGRATOR = _p("integrator", "choice", "euler", "`euler` (Euler–Maruyama) or `heun` "
@@ -130,8 +143,6 @@ COMMON: tuple[Parameter, ...] = (
        "pABP engine, whose f = 0.1 is our 0.05)", low=0.0, low_open=True),
     _p("k", "real", 1.0, "stiffness [energy/length^2]", low=0.0, low_open=True),
     _p("zeta", "real", 1.0, "friction [energy time/length^2]", low=0.0, low_open=True),
-    _p("dt", "real", 0.01, "time step [time] (lattice: the output cadence; exact for any dt)",
-       low=0.0, low_open=True),
     _p("steps", "int", None, "run length in steps (give steps or duration; neither = 1000)",
        low=1, high=10**12),
     _p("duration", "real", None, "run length [time] (rounded to whole steps)", low=0.0,
@@ -149,7 +160,7 @@ COMMON: tuple[Parameter, ...] = (
 )
 
 _DISK = (
-    *_size(4), _tau(25.0),
+    *_size(4), _tau(25.0), _DT_DISK,
     _p("phi", "real", 1.0, "packing fraction N pi (D/2)^2 / (Lx Ly)", low=0.0, high=2.0,
        low_open=True),
     _p("D", "real", 2.0, "disk diameter [length]", low=0.0, low_open=True),
@@ -169,7 +180,7 @@ _DPRIME = _p("dprime_ratio", "real", 1.5, "D'/D, the range of the pair-activity 
              "(SPEC §1)", low=0.0, high=10.0, low_open=True)
 
 _VERTEX = (
-    *_size(3), _tau(5.0),
+    *_size(3), _tau(5.0), _DT_VERTEX,
     _p("s0", "real", 3.72, "target shape index P0/sqrt(A0)", low=0.0, low_open=True),
     _p("A0", "real", 1.0, "target cell area [length^2]", low=0.0, low_open=True),
     _p("t1_threshold", "real", 0.02, "edge length below which a T1 transition happens "
@@ -183,7 +194,7 @@ _VERTEX = (
 _VERTEX_N_Y = _p("n_y", "int", 16, "lattice rows (even)", low=4, high=4096, even=True)
 
 _LATTICE = (
-    *_size(2), _tau(25.0),
+    *_size(2), _tau(25.0), _DT_LATTICE,
     _p("noise", "choice", "stress", "`stress` (link stresses), `force` (site forces) or "
        "`fdt` (white noise at T1, T2)", choices=NOISES),
     _p("sigma", "real", 1.0, "link-stress amplitude [energy/length] (stress noise)", low=0.0),

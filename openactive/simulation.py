@@ -25,8 +25,10 @@ from typing import Any
 import numpy as np
 
 from openactive import run_directory as layout
+from openactive import threads
 from openactive._version import __version__
 from openactive.atomic import atomic_save_npz
+from openactive.crystal import mean_distance
 from openactive.engine import Engine, engine_class
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
@@ -74,15 +76,6 @@ def check_time_step(scene: Scene) -> None:
             "each dt), or set allow_unstable_dt = true to run it anyway")
 
 
-def _threads(scene: Scene) -> int | None:
-    """Apply the scene's ``threads`` to every thread pool (``openactive.threads``)."""
-    try:
-        from openactive import threads
-    except ImportError:  # pragma: no cover - the module is optional during the redesign
-        return scene.threads
-    return threads.configure(scene.threads)
-
-
 class Simulation:
     """Run a :class:`~openactive.Scene`.
 
@@ -118,7 +111,7 @@ class Simulation:
         self.scene = scene
         self.progress = progress
         check_time_step(scene)
-        self.threads = _threads(scene)
+        self.threads = threads.configure(scene.threads)
         self.engine = make_engine(scene)
         self.directory: RunDirectory | None = None
         self.writers: list[Writer] = []
@@ -188,7 +181,7 @@ class Simulation:
                     stop = min(end, self._next_stop(now))
                     self.engine.run(stop - now)
                     self._steps_run += stop - now
-                    last = self._check(last)
+                    last = self._check(last, stop - now)
                     self._after_chunk()
                     if bar is not None:
                         bar.update(stop - now)
@@ -250,10 +243,11 @@ class Simulation:
         finally:
             signal.signal(signal.SIGINT, previous)
 
-    def _check(self, previous: np.ndarray | None) -> np.ndarray:
-        """Blow-up check after each chunk: a NaN, or a particle (cell) that moved more than half
-        a box since ``previous``; then the engine's own checks (e.g. a valid vertex mesh).
-        Returns the current positions."""
+    def _check(self, previous: np.ndarray | None, steps: int = 0) -> np.ndarray:
+        """Blow-up check after a chunk of ``steps`` steps: a non-finite position, or a runaway
+        particle (cell) — one that moved more than half a box and more than half the mean
+        spacing per step on average, which no stable overdamped step does; then the engine's
+        own checks (e.g. a valid vertex mesh). Returns the current positions."""
         e = self.engine
         pos = e.state().positions
         finite = np.all(np.isfinite(pos), axis=1)
@@ -263,12 +257,14 @@ class Simulation:
                 f"non-finite position; lower dt (now {self.scene.dt}) or f (now {self.scene.f})")
         if previous is not None:
             jump = np.sqrt(((pos - previous) ** 2).sum(axis=1))
-            half = 0.5 * min(e.box)
-            if jump.max() > half:
+            spacing = mean_distance(e.box, pos.shape[0])
+            limit = max(0.5 * min(e.box), 0.5 * spacing * steps)
+            if jump.max() > limit:
                 raise SimulationError(
                     f"blow-up at step {e.step_count}: particle {int(np.argmax(jump))} moved "
-                    f"{jump.max():.3g} in one chunk of steps, more than half the box "
-                    f"({half:.3g}); lower dt (now {self.scene.dt}) or f (now {self.scene.f})")
+                    f"{jump.max():.3g} in {steps} steps, more than half the box and more than "
+                    f"half the mean spacing per step ({limit:.3g}); lower dt (now "
+                    f"{self.scene.dt}) or f (now {self.scene.f})")
         e.check()
         return pos
 

@@ -353,7 +353,7 @@ def test_a_nan_during_the_run_stops_it_with_the_cause_and_keeps_the_checkpoint(t
 # ------------------------------------------------------------------ analyze
 def test_analyze_does_what_it_can_on_a_short_run_and_says_what_it_skipped(tmp_path, capsys):
     out = tmp_path / "r"
-    openactive.Simulation(_small(model="spvm", steps=100, output_every=100,
+    openactive.Simulation(_small(model="spvm", dt=0.01, steps=100, output_every=100,
                                  checkpoint_every=100, n_x=6, n_y=6, D_r=0.2),
                           output=out).run()
     code, err = _main(capsys, "analyze", str(out), "-q")

@@ -90,7 +90,7 @@ def test_run_summary_of_a_disk_run(tmp_path):
 
 
 def test_run_summary_of_a_tissue_draws_polygons(tmp_path):
-    scene = openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, seed=2, steps=400,
+    scene = openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, dt=0.01, seed=2, steps=400,
                              output_every=100, checkpoint_every=200)
     with openactive.Simulation(scene, output=tmp_path) as sim:
         sim.run()

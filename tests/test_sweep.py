@@ -19,8 +19,8 @@ import pytest
 import openactive
 from openactive import threads
 from openactive.cli import main
+from openactive.pipeline import analyze_run
 from openactive.sweep import Sweep, SweepError, SweepSpec
-from openactive.sweep._pipeline import analyze_run
 from openactive.sweep.spec import THROUGHPUT
 
 distributed = pytest.importorskip("distributed")

@@ -59,9 +59,9 @@ def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
         The row: ``status`` ``"completed"`` with the summary scalars, or ``"failed"`` with
         ``message``. Never raises for a failing run.
     """
+    from openactive.pipeline import analyze_run
     from openactive.scene import Scene
     from openactive.simulation import Simulation
-    from openactive.sweep._pipeline import analyze_run
 
     t0 = time.perf_counter()
     out = dict(row)

@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from openactive import parameters
-from openactive.errors import SceneError
+from openactive.errors import SceneError, SweepError
 from openactive.scene import Scene
 
 try:  # Python >= 3.11
@@ -69,10 +69,6 @@ THROUGHPUT: dict[str, float] = {
     "spvm": 2.5e6,
     "lattice": 4.7e6,
 }
-
-
-class SweepError(ValueError):
-    """A sweep file is malformed: the message names the table, the key and what is allowed."""
 
 
 @dataclass(frozen=True)
@@ -309,7 +305,7 @@ def _check_keys(base: dict[str, Any], keys: list[str], model_values: list | None
 
 
 def _analysis(value: Any) -> tuple[list[str] | None, bool]:
-    from openactive.sweep._pipeline import WHAT
+    from openactive.pipeline import WHAT
 
     if not isinstance(value, Mapping):
         raise SweepError(f"[analysis] must be a table, got {value!r}")
@@ -321,10 +317,10 @@ def _analysis(value: Any) -> tuple[list[str] | None, bool]:
     if what is not None:
         if not isinstance(what, list) or not what or not all(isinstance(w, str) for w in what):
             raise SweepError(f"[analysis] what = {what!r} must be a non-empty list of names")
-        bad = [w for w in what if WHAT is not None and w not in WHAT and w != "all"]
+        bad = [w for w in what if w not in WHAT and w != "all"]
         if bad:
             raise SweepError(f"[analysis] what: unknown analysis {bad}; choose from "
-                             f"{', '.join(WHAT or ())}")
+                             f"{', '.join(WHAT)}")
     figures = value.get("figures", True)
     if not isinstance(figures, bool):
         raise SweepError(f"[analysis] figures = {figures!r} must be true or false")

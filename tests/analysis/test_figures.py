@@ -72,7 +72,8 @@ def _tissue():
     """A jtVM tiling after T1s: vertices, cells, box, and the mesh's own cell areas."""
     import openactive
 
-    sim = openactive.Simulation(openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, seed=2))
+    sim = openactive.Simulation(openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, dt=0.01,
+                                                 seed=2))
     sim.run(500)
     mesh = sim.engine.mesh
     assert sim.engine.t1_count > 0

@@ -61,7 +61,7 @@ def disk_run():
 @pytest.fixture(scope="module")
 def tissue_run():
     # large tension noise so that T1s happen between frames
-    scene = openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, seed=2, output_every=100)
+    scene = openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, dt=0.01, seed=2, output_every=100)
     sim = openactive.Simulation(scene)
     frames = _frames_of(sim, 6, every=100)
     assert sim.engine.t1_count > 0, "the tissue fixture needs T1 transitions"

@@ -20,7 +20,8 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 
-_COMMON = dict(n_x=8, n_y=8, steps=400, output_every=50, checkpoint_every=200, seed=7)
+_COMMON = dict(n_x=8, n_y=8, dt=0.01, steps=400, output_every=50, checkpoint_every=200,
+               seed=7)
 
 #: case name -> scene keys. Each case is small (a few seconds) but exercises its whole engine.
 CASES: dict[str, dict] = {
@@ -32,9 +33,10 @@ CASES: dict[str, dict] = {
     "abp_kernel": dict(model="abp", f=0.05, route="kernel", platform="Reference", **_COMMON),
     "pabp_kernel": dict(model="pabp", f=0.1, route="kernel", platform="Reference", **_COMMON),
     "pabp_kernel_cpu": dict(model="pabp", f=0.1, route="kernel", platform="CPU", **_COMMON),
-    "jtvm": dict(model="jtvm", f=0.02, n_x=6, n_y=6, steps=400, output_every=50,
+    "jtvm": dict(model="jtvm", f=0.02, n_x=6, n_y=6, dt=0.01, steps=400, output_every=50,
                  checkpoint_every=200, seed=7),
-    "spvm": dict(model="spvm", f=0.02, D_r=0.2, n_x=6, n_y=6, steps=400, output_every=50,
+    "spvm": dict(model="spvm", f=0.02, D_r=0.2, n_x=6, n_y=6, dt=0.01, steps=400,
+                 output_every=50,
                  checkpoint_every=200, seed=7),
     "lattice": dict(model="lattice", noise="stress", sigma=0.1, **_COMMON),
 }
