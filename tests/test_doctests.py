@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import doctest
 import importlib
+from pathlib import Path
 
 import pytest
 
-MODULES = ["openactive.simulation", "openactive.analysis.dynamics", "openactive.analysis.order",
-           "openactive.analysis.structure"]
+ROOT = Path(__file__).resolve().parents[1]
+#: every module of the package whose docstrings hold an example
+MODULES = sorted(
+    ".".join(p.relative_to(ROOT).with_suffix("").parts)
+    for p in (ROOT / "openactive").rglob("*.py") if ">>> " in p.read_text())
 
 
 @pytest.mark.parametrize("name", MODULES)
