@@ -79,7 +79,7 @@ def q_shells(resp) -> dict[str, np.ndarray]:
     qn = np.hypot(*np.moveaxis(resp.q, -1, 0))
     qn[0, 0] = np.inf
     small = np.isclose(qn, qn.min(), rtol=1e-9)
-    target = math.pi / resp._a
+    target = math.pi / resp.a
     middle = np.isclose(qn, qn.flat[np.argmin(np.abs(qn - target))], rtol=1e-9)
     return {"q_min": small, "q_mid": middle}
 
@@ -120,7 +120,7 @@ def run_replica(sc: openactive.Scene, burn: float, T: float) -> dict:
 
 def burn_in(resp, scale: float = 5.0, cap: float = 5000.0) -> float:
     """``scale / Gamma_min``: the slowest mode's relaxation time from the lattice start."""
-    q = resp._q.reshape(-1, 2)[1:]
+    q = resp.wavevectors.reshape(-1, 2)[1:]
     gamma = np.linalg.eigvalsh(resp.dynamical_matrix(q)).min() / resp.zeta
     return float(min(cap, max(20.0, scale / gamma)))
 

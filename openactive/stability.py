@@ -41,11 +41,7 @@ from typing import Any
 import numpy as np
 
 from openactive.crystal import lattice_spacing
-from openactive.theory.linear_response import (
-    DiskLinearResponse,
-    VertexLinearResponse,
-    pabp_kernel,
-)
+from openactive.theory import DiskLinearResponse, VertexLinearResponse, pabp_kernel
 
 __all__ = [
     "SCHEMES",
@@ -100,7 +96,7 @@ def hessian_max_eigenvalue(model: str, *, n_x: int | None = None, n_y: int | Non
     else:
         raise ValueError(f"model must be one of {DISK_MODELS + VERTEX_MODELS} (the exact "
                          f"'lattice' has no time-step bound), got {model!r}")
-    q = response._q.reshape(-1, 2)[1:]
+    q = response.wavevectors.reshape(-1, 2)[1:]
     return float(np.linalg.eigvalsh(response.dynamical_matrix(q)).max())
 
 
@@ -237,7 +233,7 @@ def discrete_u_q2(response: DiskLinearResponse | VertexLinearResponse, dt: float
     Returns:
         ``(n_y, n_x)`` array in the layout of ``response.u_q2`` (0 at q = 0).
     """
-    q = response._q.reshape(-1, 2)[1:]
+    q = response.wavevectors.reshape(-1, 2)[1:]
     Dq, C, nu, G = _mode_terms(response, q)
     cov = discrete_covariance(Dq, C, nu, dt, scheme, response.zeta)
     if G is not None:

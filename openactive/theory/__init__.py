@@ -1,5 +1,6 @@
-"""Linear theory of SPEC §3: continuum formulas, the exact harmonic lattice, and the fit-free
-linear response of the disk crystal and the vertex tiling.
+"""Linear theory of SPEC §3: continuum formulas (``continuum``), the exact harmonic lattice
+(``lattice``), and the fit-free linear response (``linear_response``, its machinery) of the
+disk crystal (``disk_response``) and of the vertex tiling (``vertex_response``).
 
 The lattice geometry these use (sites, bond and reciprocal vectors, the mode grid
 ``lattice_wavevectors`` and the Brillouin-zone reduction) lives in :mod:`openactive.crystal`.
@@ -19,6 +20,12 @@ from openactive.theory.continuum import (
     u2_inf_stress,
     u2_stress,
 )
+from openactive.theory.disk_response import (
+    DiskLinearResponse,
+    disk_dynamical_matrix,
+    disk_u2,
+    pabp_kernel,
+)
 from openactive.theory.lattice import (
     NOISES,
     lattice_kernel,
@@ -28,17 +35,12 @@ from openactive.theory.lattice import (
     lattice_u2_inf,
     lattice_u2_variance,
 )
-from openactive.theory.linear_response import (
-    DiskLinearResponse,
+from openactive.theory.linear_response import neighbour_vectors, stationary_covariance
+from openactive.theory.vertex_response import (
     VertexLinearResponse,
-    disk_dynamical_matrix,
-    disk_u2,
     hexagon_centroid_jacobian,
     hexagon_energy_hessian,
     hexagon_vertices,
-    neighbour_vectors,
-    pabp_kernel,
-    stationary_covariance,
     vertex_u2,
 )
 
