@@ -32,7 +32,7 @@ from openactive.analysis import (
     structure_factor,
     translational,
 )
-from openactive.writers.gsd import cell_edges
+from openactive.tissue import cell_sides, new_edges
 
 
 def small_q_slope(q: np.ndarray, S: np.ndarray, n_shells: int = 10) -> dict:
@@ -130,7 +130,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
         if traj.vertices is not None and traj.cells is not None:
             cells = traj.cells[last]
             tissue = (traj.vertices[last], cells)
-            z = (cells >= 0).sum(axis=1)  # a cell's neighbours = its sides (3-fold vertices)
+            z = cell_sides(cells)
             if last > 0:
                 t1 = new_edges(traj.cells[last - 1], cells)
         elif traj.model in ("abp", "pabp"):
@@ -142,15 +142,6 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
         plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None)
         out["files"] = [str(snap), str(sq)]
     return out
-
-
-def new_edges(previous_cells: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """The edges ``(E, 2)`` of ``cells`` that ``previous_cells`` did not have: the T1 sites
-    between two frames (vertex models)."""
-    before = {tuple(e) for e in cell_edges(previous_cells).tolist()}
-    now = cell_edges(cells)
-    keep = [k for k, e in enumerate(now.tolist()) if tuple(e) not in before]
-    return now[keep].astype(np.int64)
 
 
 def format_summary(summary: dict) -> str:

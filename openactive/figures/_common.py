@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from openactive.atomic import atomic_path
 from openactive.crystal import mean_distance
 
 
@@ -34,13 +35,11 @@ def axes_or_new(ax=None, figsize: tuple[float, float] | None = None):
 
 
 def save(fig, path: str | os.PathLike, dpi: int = 150) -> Path:
-    """Write ``fig`` to ``path`` atomically (temporary file, then ``os.replace``)."""
+    """Write ``fig`` to ``path`` atomically (:func:`openactive.atomic.atomic_path`)."""
     path = Path(path)
     fmt = path.suffix.lstrip(".") or "png"
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as fh:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fig.savefig(fh, format=fmt, dpi=dpi)
-    os.replace(tmp, path)
     return path
 
 

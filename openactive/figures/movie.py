@@ -6,12 +6,12 @@ GIF through Pillow (always available with matplotlib); MP4 through ffmpeg when i
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
 import numpy as np
 
+from openactive.atomic import atomic_path
 from openactive.figures._common import disk_diameter, new_figure
 from openactive.figures.snapshots import PHASE_CMAP, _disks
 from openactive.figures.tissue import draw_cells
@@ -91,7 +91,11 @@ def write_movie(path, positions, box, psi6, times=None, fps: int = 10, D=None, d
         return artists
 
     anim = FuncAnimation(fig, update, frames=positions.shape[0], blit=False)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    anim.save(str(tmp), writer=writer, dpi=dpi)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        named = tmp.with_suffix(path.suffix)  # the writers pick the format from the suffix
+        try:
+            anim.save(str(named), writer=writer, dpi=dpi)
+            named.replace(tmp)
+        finally:
+            named.unlink(missing_ok=True)
     return path

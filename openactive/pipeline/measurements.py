@@ -25,6 +25,7 @@ from openactive.analysis import (
 from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
+from openactive.tissue import new_edges
 
 
 class Skipped(Exception):
@@ -119,8 +120,9 @@ def order(run) -> dict:
     if run.figures:
         from openactive.figures import plot_snapshots
 
+        tissue, t1 = _tissue(run, last)
         plot_snapshots(pos[last], run.box, psi6_last, psi_q0_frames[-1], z_last,
-                       path=run.out / "snapshots.png")
+                       path=run.out / "snapshots.png", tissue=tissue, t1_edges=t1)
         _figure(run, run.out / "snapshots.png")
     return {"Psi_6": float(psi6_t.mean()), "Psi_q0": float(psiq_t.mean()),
             "defect_fraction": float(np.mean(z_last != 6))}
@@ -190,8 +192,23 @@ def movie(run) -> None:
 
     psi6_of(run, run.movie)
     psi = np.stack([run.psi6[int(t)][0] for t in run.movie])
+    traj, frames = run.traj, [int(t) for t in run.movie]
+    polygons = {}
+    if traj.vertices is not None and traj.cells is not None:
+        polygons = {"vertices": traj.vertices[frames], "cells": traj.cells[frames],
+                    "t1_edges": [_tissue(run, t)[1] for t in frames]}
     _figure(run, Path(write_movie(run.out / "movie.gif", run.positions[run.movie], run.box, psi,
-                                  times=run.times[run.movie])))
+                                  times=run.times[run.movie], **polygons)))
+
+
+def _tissue(run, t: int) -> tuple[tuple | None, np.ndarray | None]:
+    """``((vertices, cells), T1 edges since the previous frame)`` of frame ``t`` of a tissue,
+    ``(None, None)`` for the other models (they are drawn as disks)."""
+    traj = run.traj
+    if traj.vertices is None or traj.cells is None:
+        return None, None
+    t1 = new_edges(traj.cells[t - 1], traj.cells[t]) if t > 0 else None
+    return (traj.vertices[t], traj.cells[t]), t1
 
 
 def default_k(traj) -> float:

@@ -40,6 +40,7 @@ from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.run_directory import GSD as GSD_NAME
 from openactive.run_directory import GSD_INDEX as COMMITS_NAME  # committed segments
+from openactive.tissue import cell_edges
 from openactive.trigger import Trigger
 
 #: HOOMD schema version written (float32 data: schema 1.x, as HOOMD-blue 4 writes).
@@ -120,25 +121,6 @@ def wrap_with_images(positions: np.ndarray, box: tuple[float, float]) -> tuple[n
     img = np.zeros((r.shape[0], 3), dtype=np.int32)
     img[:, :2] = image.astype(np.int32)
     return position, img
-
-
-def cell_edges(cells: np.ndarray) -> np.ndarray:
-    """The distinct edges ``(E, 2)`` (uint32, ``i < j``, sorted) of polygons ``cells``.
-
-    Args:
-        cells: ``(N, MAX_SIDES)`` anticlockwise vertex indices per cell, padded with -1.
-
-    Returns:
-        ``(E, 2) numpy.ndarray`` uint32.
-    """
-    cells = np.asarray(cells, dtype=np.int64)
-    valid = cells >= 0
-    sides = valid.sum(axis=1)
-    nxt_col = (np.arange(cells.shape[1])[None, :] + 1) % np.maximum(sides, 1)[:, None]
-    nxt = np.take_along_axis(cells, nxt_col, axis=1)
-    a, b = cells[valid], nxt[valid]
-    pairs = np.column_stack([np.minimum(a, b), np.maximum(a, b)])
-    return np.unique(pairs, axis=0).astype(np.uint32)
 
 
 def json_bytes(obj: dict) -> np.ndarray:

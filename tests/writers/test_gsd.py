@@ -18,12 +18,12 @@ import pytest
 
 import openactive
 from openactive.frame import Frame
+from openactive.tissue import cell_edges
 from openactive.trajectory.gsdfile import read_gsd
 from openactive.trigger import Periodic
 from openactive.writers.gsd import (
     COMMITS_NAME,
     GSDWriter,
-    cell_edges,
     quaternion_from_angle,
     wrap_with_images,
 )
