@@ -5,12 +5,14 @@ from openactive.vertex.dynamics import active_forces, default_D_r, ou_coefficien
 from openactive.vertex.energy import energy, interaction_forces
 from openactive.vertex.engine import VertexEngine
 from openactive.vertex.mesh import MAX_SIDES, Mesh, lattice_spacing
+from openactive.vertex.parameters import VertexParameters
 from openactive.vertex.transitions import t1_normals, t1_transitions
 
 __all__ = [
     "MAX_SIDES",
     "Mesh",
     "VertexEngine",
+    "VertexParameters",
     "active_forces",
     "default_D_r",
     "energy",

@@ -4,14 +4,14 @@
 (one OU tension per edge, or one angle per vertex), the random stream and the unwrapped cell
 centroids, and advances them with the Numba driver :func:`openactive.vertex._step.run_steps`.
 It satisfies :class:`openactive.engine.Engine`, so ``Simulation`` runs it like any other model;
-its exact checkpoints are :mod:`openactive.vertex.state`.
+its parameters are :class:`~openactive.vertex.parameters.VertexParameters`, its exact
+checkpoints :mod:`openactive.vertex.state`, and the normals it draws ahead of the kernel
+:mod:`openactive.vertex._normals`.
 """
 
 from __future__ import annotations
 
-import math
 import numbers
-from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any
 
 import numba
@@ -23,15 +23,11 @@ from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.vertex import _checks, _forces, _geometry, _params, _step
 from openactive.vertex import state as _state
-from openactive.vertex.dynamics import (
-    INTEGRATORS,
-    MODELS,
-    angle_kick,
-    default_D_r,
-    ou_coefficients,
-)
+from openactive.vertex._normals import NormalBlocks
+from openactive.vertex.dynamics import default_D_r
 from openactive.vertex.energy import interaction_forces as _interaction_forces
 from openactive.vertex.mesh import MAX_SIDES, Mesh, describe_check, lattice_spacing
+from openactive.vertex.parameters import VertexParameters
 
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.scene import Scene
@@ -49,30 +45,6 @@ are free: with GNU OpenMP's default spinning waits a step can become 10x slower 
 process holds a core; ``OMP_WAIT_POLICY=PASSIVE`` (set before the first parallel call) avoids
 that.
 """
-
-_NOISE_BLOCK = 1 << 16
-"""Normals drawn per block (512 KiB: the block being read stays in cache)."""
-
-_MIN_BLOCKS = 4
-"""A call is cut into at least this many blocks, so that drawing the normals overlaps with the
-kernel for most of it, ..."""
-
-_MIN_NOISE = 1 << 14
-"""... unless that makes a block smaller than this many normals (the hand-over to the helper
-thread costs tens of microseconds)."""
-
-_PREFETCH: list[ThreadPoolExecutor] = []
-
-
-def _prefetcher() -> ThreadPoolExecutor:
-    """The one worker thread that draws normals ahead of the kernel (made on first use)."""
-    if not _PREFETCH:
-        _PREFETCH.append(ThreadPoolExecutor(1, thread_name_prefix="openactive-vertex-noise"))
-    return _PREFETCH[0]
-
-
-def _real(name: str, value: object, low: float, **kw: Any) -> float:
-    return checks.real(f"VertexEngine: {name}", value, low, **kw)
 
 
 class VertexEngine:
@@ -138,62 +110,33 @@ class VertexEngine:
         seed: int = 0,
         parallel: bool | None = None,
     ) -> None:
-        self._model = checks.choice("VertexEngine: model", model, sorted(MODELS))
-        self._integrator = checks.choice("VertexEngine: integrator", integrator,
-                                         sorted(INTEGRATORS))
-        self._n_x = checks.integer("VertexEngine: n_x", n_x, 3)
-        self._n_y = checks.integer("VertexEngine: n_y", n_y, 4, even=True)
-        self._f = _real("f", f, 0.0)
-        self._tau = _real("tau", tau, 0.0, low_open=True)
-        self._dt = _real("dt", dt, 0.0, low_open=True)
-        self._s0 = _real("s0", s0, 0.0, low_open=True)
-        self._k = _real("k", k, 0.0, low_open=True)
-        self._A0 = _real("A0", A0, 0.0, low_open=True)
-        self._zeta = _real("zeta", zeta, 0.0, low_open=True)
-        self._t1_threshold = _real("t1_threshold", t1_threshold, 0.0, low_open=True)
-        self._t1_length = _real("t1_length", t1_length, self._t1_threshold, low_open=True,
-                                high=math.sqrt(self._A0), high_open=True)
-        if D_r is None:
-            self._D_r = default_D_r(self._tau)
-            self._D_r_convention = "SPEC: D_r = 1/(2 tau)"
-        else:
-            self._D_r = _real("D_r", D_r, 0.0)
-            if math.isclose(self._D_r, 1.0 / self._tau, rel_tol=1e-12):
-                self._D_r_convention = "study: D_r = 1/tau"
-            elif math.isclose(self._D_r, 0.5 / self._tau, rel_tol=1e-12):
-                self._D_r_convention = "SPEC: D_r = 1/(2 tau)"
-            else:
-                self._D_r_convention = "custom"
-        self._remove_mean_force = checks.boolean("VertexEngine: remove_mean_force",
-                                                 remove_mean_force)
-        self._seed = checks.integer("VertexEngine: seed", seed, 0)
+        self._p = p = VertexParameters(
+            model=model, n_x=n_x, n_y=n_y, f=f, tau=tau, dt=dt, s0=s0, k=k, A0=A0, zeta=zeta,
+            t1_threshold=t1_threshold, t1_length=t1_length, D_r=D_r, integrator=integrator,
+            remove_mean_force=remove_mean_force, seed=seed)
+        self._dt = p.dt
         if parallel is not None:
             parallel = checks.boolean("VertexEngine: parallel", parallel)
 
-        self._mesh = Mesh.hexagonal(self._n_x, self._n_y, self._A0)
+        self._mesh = Mesh.hexagonal(p.n_x, p.n_y, p.A0)
         V, N, E = self._mesh.n_vertices, self._mesh.n_cells, self._mesh.n_edges
         if parallel is None:
             parallel = N >= PARALLEL_MIN_CELLS and numba.get_num_threads() > 1
         self._parallel = parallel
 
-        ss = np.random.SeedSequence(self._seed)
+        ss = np.random.SeedSequence(p.seed)
         self._rng = np.random.Generator(np.random.PCG64(ss))
         self._t1_key = np.uint64(
-            np.random.SeedSequence(self._seed, spawn_key=(0x71,)).generate_state(1, np.uint64)[0]
+            np.random.SeedSequence(p.seed, spawn_key=(0x71,)).generate_state(1, np.uint64)[0]
         )
-        if model == "jtvm":
-            self._tension = self._f * self._rng.standard_normal(E)
+        if p.model == "jtvm":
+            self._tension = p.f * self._rng.standard_normal(E)
             self._theta = np.zeros(0)
         else:
             self._tension = np.zeros(0)
             self._theta = self._rng.uniform(0.0, 2.0 * np.pi, V)
 
-        self._fpar, self._ipar = _params.pack(
-            self._mesh.box, k=self._k, A0=self._A0, s0=self._s0, dt=self._dt, zeta=self._zeta,
-            f=self._f, ou=ou_coefficients(self._f, self._tau, self._dt),
-            angle_kick=angle_kick(self._D_r, self._dt), t1_threshold=self._t1_threshold,
-            t1_length=self._t1_length, model=MODELS[model], integrator=INTEGRATORS[integrator],
-            remove_mean_force=self._remove_mean_force)
+        self._fpar, self._ipar = p.kernel_vectors(self._mesh.box)
 
         self._step = 0
         # T1s done, T1s refused, last step index whose T1 pass has run (-1: none)
@@ -204,13 +147,13 @@ class VertexEngine:
         self._force2 = np.empty((V, 2))
         self._pos_tmp = np.empty((V, 2))
         self._status = np.zeros(3, dtype=np.int64)
-        self._noise_buf = np.empty((2, 0, 0))
+        self._normals = NormalBlocks()
         self._saved: list[np.ndarray] | None = None  # rollback buffers of step()
         self._saved_step = 0
         self._saved_rng: dict = {}
 
         # unwrapped centroids start on the triangular lattice (cell i = row * n_x + col)
-        r0, _ = triangular_lattice(self._n_x, self._n_y, lattice_spacing(self._A0))
+        r0, _ = triangular_lattice(p.n_x, p.n_y, lattice_spacing(p.A0))
         _, _, raw = self._mesh.geometry()
         L = np.asarray(self._mesh.box)
         self._cent_img = np.floor((r0 - raw) / L + 0.5).astype(np.int64)
@@ -240,55 +183,31 @@ class VertexEngine:
 
     # ------------------------------------------------------------------ description
     def __repr__(self) -> str:
-        D_r = None if self._D_r_convention.startswith("SPEC") and self._D_r == default_D_r(
-            self._tau) else self._D_r
-        return (f"VertexEngine(model={self._model!r}, n_x={self._n_x}, n_y={self._n_y}, "
-                f"f={self._f!r}, tau={self._tau!r}, dt={self._dt!r}, s0={self._s0!r}, "
-                f"k={self._k!r}, A0={self._A0!r}, zeta={self._zeta!r}, "
-                f"t1_threshold={self._t1_threshold!r}, t1_length={self._t1_length!r}, "
-                f"D_r={D_r!r}, integrator={self._integrator!r}, "
-                f"remove_mean_force={self._remove_mean_force!r}, seed={self._seed!r})")
+        p = self._p
+        D_r = None if p.D_r_convention.startswith("SPEC") and p.D_r == default_D_r(
+            p.tau) else p.D_r
+        return (f"VertexEngine(model={p.model!r}, n_x={p.n_x}, n_y={p.n_y}, "
+                f"f={p.f!r}, tau={p.tau!r}, dt={p.dt!r}, s0={p.s0!r}, "
+                f"k={p.k!r}, A0={p.A0!r}, zeta={p.zeta!r}, "
+                f"t1_threshold={p.t1_threshold!r}, t1_length={p.t1_length!r}, "
+                f"D_r={D_r!r}, integrator={p.integrator!r}, "
+                f"remove_mean_force={p.remove_mean_force!r}, seed={p.seed!r})")
 
-    def _parameters(self) -> dict:
-        return {
-            "model": self._model, "n_x": self._n_x, "n_y": self._n_y, "f": self._f,
-            "tau": self._tau, "dt": self._dt, "s0": self._s0, "k": self._k, "A0": self._A0,
-            "zeta": self._zeta, "t1_threshold": self._t1_threshold,
-            "t1_length": self._t1_length, "D_r": self._D_r, "integrator": self._integrator,
-            "remove_mean_force": self._remove_mean_force, "seed": self._seed,
-        }
+    @property
+    def parameters(self) -> VertexParameters:
+        """The validated parameters of this run (:class:`VertexParameters`)."""
+        return self._p
 
     def metadata(self) -> dict[str, Any]:
-        """Model conventions for the run metadata (JSON-serialisable)."""
-        return {
-            "model": self._model,
-            "energy": "U = sum_i [k/(2 A0) (A_i - A0)^2 + k/2 (P_i - P0)^2]",
-            "P0": self._s0 * math.sqrt(self._A0),
-            "active_force": ("jtVM: lambda_mu = sum_edges T_mu_nu l_hat_mu_nu (pair-wise)"
-                             if self._model == "jtvm" else
-                             "SPVM: lambda_mu = f u(theta_mu) (particle-wise)"),
-            "tension_variance": self._f ** 2 if self._model == "jtvm" else None,
-            "tension_correlation_time": self._tau if self._model == "jtvm" else None,
-            "tension_update": "exact OU: T <- T e^{-dt/tau} + f sqrt(1 - e^{-2 dt/tau}) N(0,1)",
-            "D_r": self._D_r if self._model == "spvm" else None,
-            "D_r_convention": self._D_r_convention if self._model == "spvm" else None,
-            "t1_threshold": self._t1_threshold,
-            "t1_length": self._t1_length,
-            "t1_new_tension": "stationary N(0, f^2), counter-based draw (seed, step, edge)",
-            "t1_checked": "every step",
-            "max_sides": MAX_SIDES,
-            "integrator": self._integrator,
-            "remove_mean_force": self._remove_mean_force,
-            "lattice_spacing": lattice_spacing(self._A0),
-            "centroid": "area centroid (SPEC §2), unwrapped, cell i = row * n_x + col",
-            "rng": "numpy PCG64 (tensions/angles), SplitMix64 hash (T1 tensions)",
-        }
+        """Model conventions for the run metadata (JSON-serialisable,
+        :meth:`VertexParameters.metadata`)."""
+        return self._p.metadata()
 
     # ------------------------------------------------------------------ sizes and time
     @property
     def model(self) -> str:
         """``"jtvm"`` or ``"spvm"``."""
-        return self._model
+        return self._p.model
 
     @property
     def box(self) -> tuple[float, float]:
@@ -391,11 +310,11 @@ class VertexEngine:
             ValueError: bad vertices (see :meth:`set_vertices`).
         """
         if positions is not None:
-            raise SimulationError(f"the {self._model} model has no settable positions (they "
+            raise SimulationError(f"the {self._p.model} model has no settable positions (they "
                                   "are the cell centroids, which follow the vertices); use "
                                   "set_vertices, or set_state(vertices=...)")
         if angles is not None:
-            raise SimulationError(f"the {self._model} model has no particle angles")
+            raise SimulationError(f"the {self._p.model} model has no particle angles")
         if vertices is not None:
             self.set_vertices(vertices)
 
@@ -442,7 +361,7 @@ class VertexEngine:
     def energy(self) -> float:
         """Elastic energy U [energy] (SPEC §2)."""
         A, P = self._geometry()
-        return float(_forces.energy(A, P, self._fpar[_params.F_KA], self._A0, self._k,
+        return float(_forces.energy(A, P, self._fpar[_params.F_KA], self._p.A0, self._p.k,
                                     self._fpar[_params.F_P0]))
 
     def areas(self) -> np.ndarray:
@@ -455,7 +374,7 @@ class VertexEngine:
 
     def interaction_forces(self) -> np.ndarray:
         """``-dU/dr`` per vertex, ``(V, 2)`` [energy/length] (analytic)."""
-        return _interaction_forces(self._mesh, self._k, self._A0, self._s0)
+        return _interaction_forces(self._mesh, self._p.k, self._p.A0, self._p.s0)
 
     def active_forces(self) -> np.ndarray:
         """Active forces lambda per vertex, ``(V, 2)`` [energy/length] (jtVM tensions along the
@@ -498,27 +417,11 @@ class VertexEngine:
                                       "finite (the run blew up); reduce dt")
 
     # ------------------------------------------------------------------ dynamics
-    def _noise_blocks(self, n: int) -> tuple[list[int], int]:
-        """Block sizes (steps) that split a call of ``n`` steps, and the width of a block's
-        rows: ``E`` normals per step (jtVM), ``V`` (SPVM), 0 (jtVM at f = 0)."""
-        if self._model == "jtvm":
-            width = self.n_edges if self._f != 0.0 else 0
-        else:
-            width = self.n_vertices
-        w = max(width, 1)
-        size = max(1, min(_NOISE_BLOCK // w, max(-(-n // _MIN_BLOCKS), -(-_MIN_NOISE // w))))
-        blocks = [size] * (n // size)
-        if n % size:
-            blocks.append(n % size)
-        return blocks, width
-
-    def _noise_buffers(self, rows: int, width: int) -> tuple[np.ndarray, np.ndarray]:
-        """Two ``(rows, width)`` buffers (reused between calls): one is filled while the
-        kernel reads the other."""
-        buf = self._noise_buf
-        if buf.shape[1] < rows or buf.shape[2] != width:
-            self._noise_buf = buf = np.empty((2, rows, width))
-        return buf[0], buf[1]
+    def _noise_width(self) -> int:
+        """Normals per step: ``E`` (jtVM), ``V`` (SPVM), 0 (jtVM at f = 0)."""
+        if self._p.model == "jtvm":
+            return self.n_edges if self._p.f != 0.0 else 0
+        return self.n_vertices
 
     def run(self, steps: int) -> None:
         """Advance ``steps`` time steps (the :class:`~openactive.engine.Engine` contract; the
@@ -545,44 +448,34 @@ class VertexEngine:
         if n == 0:
             return
         self._save()
-        blocks, width = self._noise_blocks(n)
-        buffers = self._noise_buffers(blocks[0], width)
         m = self._mesh
-        draw = self._rng.standard_normal
-        if width:
-            draw(out=buffers[0][:blocks[0]])
-        for i, b in enumerate(blocks):
-            noise = buffers[i % 2][:b]
-            # the next block's normals are drawn while the kernel (which releases the GIL)
-            # runs: the same stream in the same order, so the results do not change
-            ahead = None
-            if width and i + 1 < len(blocks):
-                ahead = _prefetcher().submit(draw, out=buffers[(i + 1) % 2][:blocks[i + 1]])
-            try:
-                _step.run_steps(self._parallel, m.positions, self._pos_tmp,
-                                m.vertex_neighbours, m.vertex_cells, m.vertex_edges,
-                                m.cell_vertices, m.cell_sides, m.edge_vertices, self._tension,
-                                self._theta, noise, np.int64(b), np.int64(self._step),
-                                self._fpar, self._ipar, self._t1_key, self._area, self._perim,
-                                self._cent, self._cent_img, self._force, self._force2,
-                                self._counters, self._status)
-            finally:
-                if ahead is not None:
-                    ahead.result()  # never leave a draw running (roll-back resets the stream)
-            code, s, index = (int(x) for x in self._status)
-            if code != _checks.OK:
-                bad_step = self._step + s
-                self._roll_back()
-                if code == _checks.ERR_AREA:
-                    what = (f"cell {index} has a non-positive or non-finite area "
-                            "(inverted cell or blow-up)")
-                else:
-                    what = f"a T1 on edge {index} would give a cell more than {MAX_SIDES} sides"
-                raise SimulationError(
-                    f"invalid vertex mesh at step {bad_step} (t = {bad_step * self._dt:g}): "
-                    f"{what}. The engine was reset to step {self._step}, its state before "
-                    "this call; try a smaller dt or f, or a larger t1_threshold.")
+
+        def kernel(noise: np.ndarray, b: int) -> bool:
+            """``b`` steps with these normals; False (step not advanced) on a bad mesh."""
+            _step.run_steps(self._parallel, m.positions, self._pos_tmp, m.vertex_neighbours,
+                            m.vertex_cells, m.vertex_edges, m.cell_vertices, m.cell_sides,
+                            m.edge_vertices, self._tension, self._theta, noise, np.int64(b),
+                            np.int64(self._step), self._fpar, self._ipar, self._t1_key,
+                            self._area, self._perim, self._cent, self._cent_img, self._force,
+                            self._force2, self._counters, self._status)
+            if self._status[0] != _checks.OK:
+                return False
             self._step += b
+            return True
+
+        if not self._normals.run(self._rng, n, self._noise_width(), kernel):
+            code, s, index = (int(x) for x in self._status)
+            bad_step = self._step + s
+            self._roll_back()
+            if code == _checks.ERR_AREA:
+                what = (f"cell {index} has a non-positive or non-finite area "
+                        "(inverted cell or blow-up)")
+            else:
+                what = f"a T1 on edge {index} would give a cell more than {MAX_SIDES} sides"
+            raise SimulationError(
+                f"invalid vertex mesh at step {bad_step} (t = {bad_step * self._dt:g}): "
+                f"{what}. The engine was reset to step {self._step}, its state before "
+                "this call; try a smaller dt or f, or a larger t1_threshold.")
         if check:
             try:
                 self.check()
@@ -619,7 +512,7 @@ class VertexEngine:
         """Everything needed to continue the run bit for bit, as a dict of arrays
         (npz-ready; keys :data:`openactive.vertex.state.STATE_KEYS`)."""
         return _state.to_arrays(
-            model=self._model, parameters=self._parameters(), mesh=self._mesh,
+            model=self._p.model, parameters=self._p.as_dict(), mesh=self._mesh,
             tension=self._tension, theta=self._theta, centroids=self._cent,
             centroid_images=self._cent_img, reference=self._reference, step=self._step,
             time=self.time, counters=self._counters, rng=self._rng, t1_key=self._t1_key)
@@ -631,7 +524,7 @@ class VertexEngine:
             SimulationError: the state is not a vertex checkpoint, is of another model, size
                 or parameters, or holds an invalid mesh (the engine is then unchanged).
         """
-        rng = _state.validate(state, model=self._model, parameters=self._parameters(),
+        rng = _state.validate(state, model=self._p.model, parameters=self._p.as_dict(),
                               mesh=self._mesh, tension_shape=self._tension.shape,
                               theta_shape=self._theta.shape)
         m = self._mesh

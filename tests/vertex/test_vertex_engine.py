@@ -233,14 +233,14 @@ def test_restore_errors_say_what_does_not_match():
 def test_drawing_ahead_changes_nothing(model, monkeypatch):
     """Normals drawn block by block on the helper thread while the kernel runs are the draws of
     one synchronous block: same stream, same order, bit-identical state."""
-    from openactive.vertex import engine as vertex_engine
+    from openactive.vertex import _normals
 
     kw = dict(HOT, model=model, seed=11)
     ahead = VertexEngine(**kw)
-    monkeypatch.setattr(vertex_engine, "_NOISE_BLOCK", 72)  # one step per block: 500 blocks
+    monkeypatch.setattr(_normals, "_NOISE_BLOCK", 72)  # one step per block: 500 blocks
     ahead.step(500)
-    monkeypatch.setattr(vertex_engine, "_NOISE_BLOCK", 1 << 22)
-    monkeypatch.setattr(vertex_engine, "_MIN_BLOCKS", 1)  # one block, nothing drawn ahead
+    monkeypatch.setattr(_normals, "_NOISE_BLOCK", 1 << 22)
+    monkeypatch.setattr(_normals, "_MIN_BLOCKS", 1)  # one block, nothing drawn ahead
     whole = VertexEngine(**kw)
     whole.step(500)
     assert whole.t1_count > 0
