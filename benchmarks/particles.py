@@ -60,6 +60,11 @@ def rate(step, n_particles: int, steps: int) -> float:
     return n_particles * steps / (time.perf_counter() - t0)
 
 
+#: LAMMPS samples run this many times our steps (its rate is the same for both model rows,
+#: so it is sampled between every repeat of both and its median over all samples is used).
+PEER_STEPS = 3
+
+
 def lammps_rate(sim: openactive.Simulation, steps: int, ranks: int, threads: int) -> float:
     """LAMMPS's ABP particle-steps/s from this simulation's state (same N, box, dt, f, D_r)."""
     scene, state = sim.scene, sim.state()
@@ -102,6 +107,8 @@ def main() -> None:
         side = int(round(n**0.5))
         steps = max(10, int(2e6 // n))
         lammps_mode = None
+        pool: list[float] = []  # LAMMPS's ABP at this N, sampled between all rows' repeats
+        first = len(rows)
         for model in ("abp", "pabp"):
             for route in args.routes:
                 threads = args.threads if args.platform == "CPU" else None
@@ -113,8 +120,8 @@ def main() -> None:
                 sim.engine.step(steps // 5 + 1)  # warm up: JIT, neighbour lists
                 base.step(steps // 5 + 1)
                 if use_lammps and lammps_mode is None:
-                    lammps_mode = fastest_lammps(sim, steps, args.threads)
-                ours, theirs, ratios, peer, peer_ratios = [], [], [], [], []
+                    lammps_mode = fastest_lammps(sim, PEER_STEPS * steps, args.threads)
+                ours, theirs, ratios = [], [], []
                 for _ in range(args.repeats):  # interleaved, so drifts in load hit all
                     a = rate(sim.engine.step, n, steps)
                     b = rate(base.step, n, steps)
@@ -122,21 +129,22 @@ def main() -> None:
                     theirs.append(b)
                     ratios.append(a / b)
                     if use_lammps:
-                        c = lammps_rate(sim, steps, *lammps_mode)
-                        peer.append(c)
-                        peer_ratios.append(a / c)
+                        pool.append(lammps_rate(sim, PEER_STEPS * steps, *lammps_mode))
                 target = 0.6 if model == "abp" else 0.3
-                row = (n, model, route, statistics.median(ours), statistics.median(theirs),
-                       statistics.median(ratios), target,
-                       statistics.median(peer) if peer else None,
-                       statistics.median(peer_ratios) if peer else None, lammps_mode)
-                rows.append(row)
-                vs = (f"  LAMMPS ABP {row[7]:.3e} ({lammps_mode[0]} ranks x {lammps_mode[1]} "
-                      f"threads), ours/LAMMPS {row[8]:.3f}" if peer else "")
-                print(f"N={n:6d} {model:5s} {route:6s} ours {row[3]:.3e} baseline {row[4]:.3e} "
-                      f"particle-steps/s  ratio {row[5]:.3f} (target >= {target}){vs}",
-                      flush=True)
+                rows.append([n, model, route, statistics.median(ours),
+                             statistics.median(theirs), statistics.median(ratios), target,
+                             None, None, lammps_mode])
+                print(f"N={n:6d} {model:5s} {route:6s} ours {rows[-1][3]:.3e} baseline "
+                      f"{rows[-1][4]:.3e} particle-steps/s  ratio {rows[-1][5]:.3f} (target "
+                      f">= {target})", flush=True)
                 del ctx, base, sim
+        if pool:
+            peer = statistics.median(pool)
+            for row in rows[first:]:
+                row[7], row[8] = peer, row[3] / peer
+            print(f"N={n:6d} LAMMPS ABP {peer:.3e} particle-steps/s ({lammps_mode[0]} ranks x "
+                  f"{lammps_mode[1]} threads, median of {len(pool)}); ours/LAMMPS: "
+                  + ", ".join(f"{r[1]} {r[8]:.3f}" for r in rows[first:]), flush=True)
     lines = [
         f"## Particles: ABP / pABP vs OpenMM BrownianIntegrator ({args.platform} platform)",
         "",
@@ -147,7 +155,8 @@ def main() -> None:
         "`BrownianIntegrator` (T = 0) with the same harmonic repulsion, no active force, same "
         f"process. Peer: {lammps_note}, ABP (`brownian/sphere` + `propel/self` + "
         "`harmonic/cut`, skin 0.3) from the same lattice and angles, same N, dt = 0.01, f = 0.1, "
-        "its own `Loop time`, run between our repeats.",
+        "its own `Loop time`, sampled between every repeat of both rows of that N; its median "
+        "over those samples is the column (ours / LAMMPS = our median / its median).",
         "",
         "| N | model | route | ours [particle-steps/s] | baseline [particle-steps/s] | "
         "ratio | target | LAMMPS ABP [particle-steps/s] | LAMMPS as | ours / LAMMPS ABP | "
