@@ -385,3 +385,14 @@ def test_analyze_into_a_path_that_is_a_file_is_a_clean_error(tmp_path, capsys):
     (out / "analysis").write_text("not a folder")
     code, err = _main(capsys, "analyze", str(out), "-q", "--what", "structure")
     assert code == 2 and "analysis" in err and "Traceback" not in err
+
+
+def test_a_nan_inside_an_openmm_step_names_the_cause_and_a_safe_setting():
+    sim = openactive.Simulation(_small())
+    xyz = np.zeros((64, 3))
+    xyz[:, :2] = sim.state().positions
+    xyz[3] = [np.nan, 0.0, 0.0]
+    sim.engine._claim()
+    sim.engine.context.setPositions(xyz)
+    with pytest.raises(SimulationError, match=r"NaN.*lower dt \(now 0.1\) or f \(now 0.1\)"):
+        sim.engine.run(1)

@@ -154,7 +154,10 @@ class ParticleEngine:
         try:
             self.integrator.step(steps)
         except openmm.OpenMMException as exc:
-            raise SimulationError(f"OpenMM stopped the run: {exc}") from exc
+            raise SimulationError(
+                f"OpenMM stopped the run near step {self.step_count}: {str(exc).split('.')[0]}."
+                f" A blow-up: lower dt (now {self.scene.dt}) or f (now {self.scene.f}); the "
+                "last good checkpoint is kept") from exc
 
     step = run  # the name benchmarks and older scripts use
 
