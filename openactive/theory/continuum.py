@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive import checks
+
 __all__ = [
     "correlation_lengths",
     "spectrum_stress",
@@ -44,10 +46,8 @@ __all__ = [
 
 def _check_material(tau: float, zeta: float, B: float, mu: float, a: float) -> None:
     for name, value in (("tau", tau), ("zeta", zeta), ("mu", mu), ("a", a)):
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    if not np.isfinite(B) or B < 0:
-        raise ValueError(f"B must be a finite number >= 0, got {B!r}")
+        checks.real(name, value, 0.0, low_open=True)
+    checks.real("B", B, 0.0)
 
 
 def correlation_lengths(tau: float, zeta: float, B: float, mu: float) -> tuple[float, float]:

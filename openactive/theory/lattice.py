@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive import checks
 from openactive.crystal import bond_vectors, lattice_laplacian_symbol, mode_phases
 
 __all__ = [
@@ -68,21 +69,16 @@ def lattice_kernel(q: np.ndarray, a: float = 1.0) -> np.ndarray:
 
 
 def _check_grid(n_x: int, n_y: int) -> None:
-    if int(n_x) != n_x or n_x < 2:
-        raise ValueError(f"n_x must be an integer >= 2, got {n_x!r}")
-    if int(n_y) != n_y or n_y < 2 or n_y % 2:
-        raise ValueError(f"n_y must be an even integer >= 2, got {n_y!r}")
+    checks.integer("n_x", n_x, 2)
+    checks.integer("n_y", n_y, 2, even=True)
 
 
 def _check_params(noise: str, sigma, f, tau, k, zeta, gamma, T1, T2) -> None:
-    if noise not in NOISES:
-        raise ValueError(f"noise must be one of {NOISES}, got {noise!r}")
+    checks.choice("noise", noise, NOISES)
     for name, value in (("k", k), ("zeta", zeta), ("tau", tau)):
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        checks.real(name, value, 0.0, low_open=True)
     for name, value in (("sigma", sigma), ("f", f), ("gamma", gamma), ("T1", T1), ("T2", T2)):
-        if not np.isfinite(value) or value < 0:
-            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        checks.real(name, value, 0.0)
 
 
 def spectrum_from_kernel(

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive import checks
 from openactive.crystal import (
     brillouin_zone_reduce,
     lattice_box,
@@ -91,15 +92,12 @@ def _check_arguments(model: str, models: tuple[str, ...], f: float, D_r: float |
                      **positive: float) -> None:
     """The argument checks shared by the linear-response classes (ValueError naming the
     argument, its value and the allowed range)."""
-    if model not in models:
-        raise ValueError(f"model must be {' or '.join(repr(m) for m in models)}, got {model!r}")
+    checks.choice("model", model, models)
     for name, value in positive.items():
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    if not np.isfinite(f) or f < 0:
-        raise ValueError(f"f must be a finite number >= 0, got {f!r}")
-    if D_r is not None and not (np.isfinite(D_r) and D_r > 0):
-        raise ValueError(f"D_r must be a finite number > 0 or None, got {D_r!r}")
+        checks.real(name, value, 0.0, low_open=True)
+    checks.real("f", f, 0.0)
+    if D_r is not None:
+        checks.real("D_r", D_r, 0.0, low_open=True)
 
 
 class _LinearResponse:
