@@ -124,7 +124,7 @@ def _cell_members(x, y, Lx, Ly, ncx, ncy):  # pragma: no cover - numba
 _kernels = {}
 for _name, _body in (("count", _count_body), ("fill", _fill_body), ("moved", _moved_body)):
     _kernels[_name, False] = numba.njit(cache=True)(_body)
-    _kernels[_name, True] = numba.njit(cache=True, parallel=True)(_body)
+    _kernels[_name, True] = numba.njit(parallel=True)(_body)  # not cached: see forces.py
 
 
 class VerletList:

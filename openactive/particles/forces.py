@@ -322,7 +322,9 @@ SKIN = 0.4
 #: Below this many particles one thread is faster than two (thread start-up dominates, and
 #: OpenMP threads spin badly when the machine is oversubscribed).
 PARALLEL_MIN_N = 8192
+# The parallel compilations are not cached: loaded from Numba's cache they ran on one thread
+# here (measured: no speed-up from 2 threads), compiled afresh they scale.
 _prepare = {False: numba.njit(cache=True)(_prepare_body),
-            True: numba.njit(cache=True, parallel=True)(_prepare_body)}
+            True: numba.njit(parallel=True)(_prepare_body)}
 _pass = {False: numba.njit(cache=True)(_pass_body),
-         True: numba.njit(cache=True, parallel=True)(_pass_body)}
+         True: numba.njit(parallel=True)(_pass_body)}
