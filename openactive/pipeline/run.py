@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from openactive import checks
 from openactive.atomic import atomic_write_text
 from openactive.crystal import bragg_peak
 from openactive.errors import SimulationError
@@ -130,17 +131,19 @@ def analyze_run(
     from openactive.trajectory.reader import Trajectory
 
     names = validate_what(what)
-    if not 0.0 <= steady_fraction < 1.0:
-        raise ValueError(f"steady_fraction must be in [0, 1), got {steady_fraction!r}")
+    steady_fraction = checks.real("steady_fraction", steady_fraction, 0.0, 1.0, high_open=True)
     for label, value in (
         ("max_frames", max_frames),
         ("correlation_frames", correlation_frames),
         ("movie_frames", movie_frames),
     ):
-        if int(value) < 1:
-            raise ValueError(f"{label} must be >= 1, got {value!r}")
-    if q_max is not None and not (np.isfinite(q_max) and q_max > 0):
-        raise ValueError(f"q_max must be a finite number > 0 [1/length], got {q_max!r}")
+        checks.integer(label, value, 1)
+    if q_max is not None:
+        checks.real("q_max", q_max, 0.0, low_open=True)
+    checks.real("dq", dq, 0.0, low_open=True)
+    for label, value in (("dr", dr), ("r_max", r_max), ("k", k)):
+        if value is not None:
+            checks.real(label, value, 0.0, low_open=True)
 
     directory = Path(directory)
     traj = Trajectory.open(directory)
