@@ -45,7 +45,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
-from openactive.particles import _neighbors, forces  # noqa: E402
+from openactive.particles import _neighbours, forces  # noqa: E402
 from openactive.particles.system import build  # noqa: E402
 from openactive.units import strip  # noqa: E402
 
@@ -93,7 +93,7 @@ def before_force(commit: str, fused: forces.FusedDiskForce):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module.FusedDiskForce(fused.D, fused.k, fused.pair_energy, fused.f_self,
-                                 fused.f_pair, fused.Dp, *fused.box)
+                                 fused.f_pair, fused.Dprime, *fused.box)
 
 
 def per_call(fn, calls: int) -> float:
@@ -129,16 +129,16 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
                                   buf.cx, buf.cy, nl.cell, nl.changed)
 
     def check():
-        _neighbors._kernels["moved", parallel](buf.x, buf.y, nl.x0, nl.y0, Lx, Ly,
+        _neighbours._kernels["moved", parallel](buf.x, buf.y, nl.x0, nl.y0, Lx, Ly,
                                                 0.25 * nl.skin * nl.skin)
-        _neighbors.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
+        _neighbours.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
 
     def pairs():
         forces._pass[parallel](buf.x, buf.y, buf.cos, buf.sin, buf.cx, buf.cy, ncx, ncy,
                                ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
                                nl.order_length, nl.order_index, nl.order_key, nl.order_shift,
                                Lx, Ly, fused.D, fused.k, fused.pair_energy, fused.f_pair,
-                               fused.f_self, fused.Dp, rc, buf.out, buf.energy)
+                               fused.f_self, fused.Dprime, rc, buf.out, buf.energy)
 
     integrators = {name: floor_context(engine, comp, threads) for name, comp in
                    (("zero", ZeroForce(n, False)), ("fetch", ZeroForce(n, True)),

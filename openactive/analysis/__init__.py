@@ -3,7 +3,7 @@
 Structure: :func:`structure_factor`, :func:`radial_average`, :func:`first_peak`.
 Displacements: :func:`displacements`, :func:`displacement_spectrum`, :func:`mean_u2`,
 :func:`u2_fit`. Order: :func:`hexatic`, :func:`translational`, :func:`global_order`,
-:func:`order_timeseries`, :func:`voronoi_neighbors`. Correlations: :func:`correlation`.
+:func:`order_timeseries`, :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
 
 Accumulating objects in the manner of freud, for averages over frames:
@@ -26,7 +26,7 @@ from openactive.analysis.order import (
     hexatic,
     order_timeseries,
     translational,
-    voronoi_neighbors,
+    voronoi_neighbours,
 )
 from openactive.analysis.spectrum import (
     DisplacementSpectrum,
@@ -65,5 +65,5 @@ __all__ = [
     "structure_factor",
     "translational",
     "u2_fit",
-    "voronoi_neighbors",
+    "voronoi_neighbours",
 ]

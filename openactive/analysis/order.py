@@ -24,7 +24,7 @@ from openactive.analysis.structure import _box, _positions
 from openactive.crystal import mean_distance
 
 
-def voronoi_neighbors(
+def voronoi_neighbours(
     positions: np.ndarray, box: tuple[float, float], *, min_edge: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Periodic Voronoi neighbour pairs of one frame.
@@ -55,7 +55,7 @@ def _bonds(positions, box, min_edge: float, k: int, keep_bonds: bool):
     """The kernel's ``(count, psi_k, j, dx, dy)`` (see :mod:`openactive.analysis._voronoi`)."""
     pos = _positions(positions)
     if pos.ndim != 2:
-        raise ValueError(f"voronoi_neighbors takes one frame (N, 2), got {pos.shape}")
+        raise ValueError(f"voronoi_neighbours takes one frame (N, 2), got {pos.shape}")
     Lx, Ly = _box(box)
     n = pos.shape[0]
     if n < 3:
@@ -90,7 +90,7 @@ def hexatic(
         positions: ``(N, 2) numpy.ndarray`` [length].
         box: ``(Lx, Ly)`` [length].
         k: symmetry, default 6.
-        min_edge: see :func:`voronoi_neighbors`.
+        min_edge: see :func:`voronoi_neighbours`.
 
     Returns:
         ``(psi, z)``: ``(N,)`` complex ``psi_k,i = (1/z_i) sum_j exp(i k theta_ij)`` and

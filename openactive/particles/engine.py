@@ -66,20 +66,20 @@ class ParticleEngine:
         self.n_x, self.n_y = scene.n_x, scene.n_y
         self.n = lattice.shape[0]
         self.model = DiskModel(
-            model=scene.model, n=self.n, box=box, D=scene.D, Dp=_pair_range(scene),
+            model=scene.model, n=self.n, box=box, D=scene.D, Dprime=_pair_range(scene),
             k=scene.k, pair_energy=scene.pair_energy, f=scene.force_prefactor * scene.f,
             zeta=scene.zeta, D_r=scene.D_r_value, dt=scene.dt, scheme=scene.integrator,
             route=self.route,
         )
-        reach = max(self.model.D, self.model.Dp)
+        reach = max(self.model.D, self.model.Dprime)
         if self.route == "kernel" and reach >= LZ / 2:
             raise SceneError(
                 f"the interaction range max(D, D') = {reach:g} reaches half the kernel route's "
                 f"z box ({LZ / 2:.4g}); lower D or dprime_ratio, or use route = 'fused'")
-        if max(self.model.D, self.model.Dp) * 2 > min(box):
+        if max(self.model.D, self.model.Dprime) * 2 > min(box):
             raise SimulationError(
                 f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
-                f"range {max(self.model.D, self.model.Dp):.3f}: use n_x, n_y >= 4")
+                f"range {max(self.model.D, self.model.Dprime):.3f}: use n_x, n_y >= 4")
         self.system, self.integrator, self._fused = build(self.model)
         self.integrator.setRandomNumberSeed(scene.seed + 1)  # OpenMM treats 0 as "random"
         self._claim(fresh=True)
@@ -132,7 +132,7 @@ class ParticleEngine:
     def relax(self, positions: np.ndarray, gtol: float = 1e-8) -> np.ndarray:
         """Minimise the repulsion energy from ``positions`` (the disordered start, SPEC §1)."""
         relaxer = forces.FusedDiskForce(self.model.D, self.model.k, self.model.pair_energy,
-                                        0.0, 0.0, self.model.Dp, *self.box)
+                                        0.0, 0.0, self.model.Dprime, *self.box)
         zeros = np.zeros(self.n)
 
         def fun(flat: np.ndarray) -> tuple[float, np.ndarray]:
@@ -308,7 +308,7 @@ class ParticleEngine:
         self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
 
     def metadata(self) -> dict:
-        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dp,
+        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dprime,
                 "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
                 "openmm_version": openmm.__version__, "platform": self.platform_name,
                 "precision": self._precision()}

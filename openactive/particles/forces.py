@@ -21,7 +21,7 @@ import numpy as np
 import openmm
 
 from integrators.force_groups import ACTIVE_GROUP, INTERACTION_GROUP
-from openactive.particles import _neighbors
+from openactive.particles import _neighbours
 from openactive.units import strip
 
 
@@ -44,7 +44,7 @@ def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.C
     return force
 
 
-def pair_active_zforce(f: float, Dp: float, eps: float) -> openmm.CustomNonbondedForce:
+def pair_active_zforce(f: float, Dprime: float, eps: float) -> openmm.CustomNonbondedForce:
     """One Cartesian component of the pABP force through the z-route of SPEC §1.
 
     With z_mu = eps (c + s_mu), the energy ``(f/eps) Phi(r)`` gives the z-force
@@ -54,9 +54,9 @@ def pair_active_zforce(f: float, Dp: float, eps: float) -> openmm.CustomNonbonde
     force = openmm.CustomNonbondedForce(expr)
     force.addGlobalParameter("f_pair", f)
     force.addGlobalParameter("eps_z", eps)
-    force.addGlobalParameter("Dp_pair", Dp)
+    force.addGlobalParameter("Dp_pair", Dprime)
     force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
-    force.setCutoffDistance(Dp)
+    force.setCutoffDistance(Dprime)
     force.setUseLongRangeCorrection(False)
     force.setForceGroup(ACTIVE_GROUP)
     return force
@@ -71,7 +71,7 @@ class FusedDiskForce:
     (a module-level class; the neighbour lists and buffers are not pickled), so Systems
     serialise.
 
-    Pairs come from a Verlet list (``_neighbors.VerletList``) of radius r_c + ``skin``, rebuilt
+    Pairs come from a Verlet list (``_neighbours.VerletList``) of radius r_c + ``skin``, rebuilt
     only when a disk has moved more than skin/2 since the last build; each disk sums its pairs
     in the order of a cell list of cells >= r_c (so the result does not depend on when the list
     was built). The call from OpenMM reuses its buffers: no per-step allocation.
@@ -79,14 +79,14 @@ class FusedDiskForce:
     Args:
         D: diameter [length]. k: stiffness [energy/length^2]. pair_energy: prefactor c.
         f_self: ABP drive [energy/length]. f_pair: pABP prefactor [energy/length].
-        Dp: range D' of beta [length]. Lx, Ly: box [length].
+        Dprime: range D' of beta [length]. Lx, Ly: box [length].
         skin: Verlet-list margin [length] (None: :data:`SKIN`, less where the box is small).
     """
 
     def __init__(self, D: float, k: float, pair_energy: float, f_self: float, f_pair: float,
-                 Dp: float, Lx: float, Ly: float, skin: float | None = None) -> None:
+                 Dprime: float, Lx: float, Ly: float, skin: float | None = None) -> None:
         self.D, self.k, self.pair_energy = float(D), float(k), float(pair_energy)
-        self.f_self, self.f_pair, self.Dp = float(f_self), float(f_pair), float(Dp)
+        self.f_self, self.f_pair, self.Dprime = float(f_self), float(f_pair), float(Dprime)
         self.box = (float(Lx), float(Ly))
         self.skin = None if skin is None else float(skin)
         self._cache: dict = {}
@@ -116,16 +116,16 @@ class FusedDiskForce:
 
     def cutoff(self, active: bool = True) -> float:
         """The range r_c of the pass [length]: D, or max(D, D') for pABP's active part."""
-        return max(self.D, self.Dp if (self.f_pair != 0.0 and active) else 0.0)
+        return max(self.D, self.Dprime if (self.f_pair != 0.0 and active) else 0.0)
 
-    def neighbour_list(self, n: int, active: bool = True) -> _neighbors.VerletList:
+    def neighbour_list(self, n: int, active: bool = True) -> _neighbours.VerletList:
         """The Verlet list the pass uses for ``n`` disks (one per cutoff; made on first use)."""
         rc = self.cutoff(active)
         key = ("list", n, rc)
         if key not in self._cache:
             skin = SKIN if self.skin is None else self.skin
             skin = min(skin, 0.5 * min(self.box) - rc - 1e-9)  # the list radius fits the box
-            self._cache[key] = _neighbors.VerletList(n, self.box, rc, skin,
+            self._cache[key] = _neighbours.VerletList(n, self.box, rc, skin,
                                                      parallel=n >= PARALLEL_MIN_N)
         return self._cache[key]
 
@@ -151,14 +151,14 @@ class FusedDiskForce:
                            nl.changed)
         nl.update(b.x, b.y)
         if nl.ordered:
-            _neighbors.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
+            _neighbours.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
         else:
             nl.dirty[:] = 1
         energy = _pass[parallel](b.x, b.y, b.cos, b.sin, b.cx, b.cy, ncx, ncy,
                                  ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
                                  nl.order_length, nl.order_index, nl.order_key,
                                  nl.order_shift, Lx, Ly, self.D, k, self.pair_energy, f_pair,
-                                 f_self, self.Dp, rc, out, b.energy)
+                                 f_self, self.Dprime, rc, out, b.energy)
         nl.ordered = True
         return energy, out
 
@@ -176,14 +176,14 @@ class _Buffers:
 
 
 @numba.njit(cache=True)
-def _pair(dx, dy, D, k, c, f, Dp, ci, si, cj, sj):  # pragma: no cover - numba
+def _pair(dx, dy, D, k, c, f, Dprime, ci, si, cj, sj):  # pragma: no cover - numba
     """Force on i from j (d = r_j - r_i) and the pair energy."""
     r2 = dx * dx + dy * dy
     fx = 0.0
     fy = 0.0
     e = 0.0
     repel = k != 0.0 and r2 < D * D
-    drive = f != 0.0 and r2 < Dp * Dp
+    drive = f != 0.0 and r2 < Dprime * Dprime
     if not (repel or drive):
         return fx, fy, e
     r = math.sqrt(r2)  # once for both terms
@@ -194,7 +194,7 @@ def _pair(dx, dy, D, k, c, f, Dp, ci, si, cj, sj):  # pragma: no cover - numba
         fy -= g * dy
         e = c * k * (D - r) * (D - r)
     if drive:
-        b = f * (1.0 - r / Dp)
+        b = f * (1.0 - r / Dprime)
         fx += b * (ci - cj)
         fy += b * (si - sj)
     return fx, fy, e
@@ -223,7 +223,8 @@ def _prepare_body(pos, Lx, Ly, ncx, ncy, x, y, cth, sth, cx, cy, cell, changed):
 
 
 def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, olen, oidx,
-               okey, oshift, Lx, Ly, D, k, c, f, f_self, Dp, rc, out, energy):  # pragma: no cover
+               okey, oshift, Lx, Ly, D, k, c, f, f_self, Dprime, rc, out,
+               energy):  # pragma: no cover
     """Sum of pair forces on every disk over its Verlet row, plus f_self u(theta).
 
     Each disk sums its contributing pairs (r < rc) in cell-list order: by the offset
@@ -250,7 +251,7 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
                 dy = y[j] - yi
                 dx -= Lx * np.rint(dx / Lx)
                 dy -= Ly * np.rint(dy / Ly)
-                fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, ci, si, cth[j], sth[j])
+                fx, fy, e = _pair(dx, dy, D, k, c, f, Dprime, ci, si, cth[j], sth[j])
                 ax += fx
                 ay += fy
                 ei += 0.5 * e
@@ -304,7 +305,7 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
                 dx = x[j] + (code % 3 - 1) * Lx - xi
                 dy = y[j] + (code // 3 - 1) * Ly - yi
                 if dx * dx + dy * dy < rc2:  # the others contribute exactly 0
-                    fx, fy, e = _pair(dx, dy, D, k, c, f, Dp, ci, si, cth[j], sth[j])
+                    fx, fy, e = _pair(dx, dy, D, k, c, f, Dprime, ci, si, cth[j], sth[j])
                     ax += fx
                     ay += fy
                     ei += e

@@ -30,7 +30,7 @@ class DiskModel:
         model: ``"abp"`` or ``"pabp"``.
         n: number of disks.
         box: (Lx, Ly) [length].
-        D: diameter [length]. Dp: range D' of beta [length]. k: stiffness [energy/length^2].
+        D: diameter [length]. Dprime: range D' of beta [length]. k: stiffness [energy/length^2].
         pair_energy: per-pair energy prefactor c in c k (D - r)^2 (1/2 = SPEC default).
         f: active force amplitude *as applied* (prefactor already multiplied in) [energy/length].
         zeta: friction. D_r: rotational diffusion [1/time].
@@ -42,7 +42,7 @@ class DiskModel:
     n: int
     box: tuple[float, float]
     D: float
-    Dp: float
+    Dprime: float
     k: float
     pair_energy: float
     f: float
@@ -72,7 +72,7 @@ def build(
     fused = None
     if m.route == "fused":
         f_self, f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
-        fused = forces.FusedDiskForce(m.D, m.k, m.pair_energy, f_self, f_pair, m.Dp, Lx, Ly)
+        fused = forces.FusedDiskForce(m.D, m.k, m.pair_energy, f_self, f_pair, m.Dprime, Lx, Ly)
         python_force = openmm.PythonForce(fused)
         python_force.setUsesPeriodicBoundaryConditions(True)
         python_force.setForceGroup(forces.INTERACTION_GROUP)
@@ -80,7 +80,7 @@ def build(
     else:
         kernel_forces = [forces.harmonic_repulsion(m.D, m.k, m.pair_energy)]
         if m.model == "pabp":
-            kernel_forces.append(forces.pair_active_zforce(m.f, m.Dp, m.eps))
+            kernel_forces.append(forces.pair_active_zforce(m.f, m.Dprime, m.eps))
         for force in kernel_forces:
             for _ in range(m.n):
                 force.addParticle([])

@@ -20,7 +20,7 @@ def _box(box):
     return float(box[0]), float(box[1])
 
 
-def voronoi_neighbors(
+def voronoi_neighbours(
     positions: np.ndarray, box: tuple[float, float], *, min_edge: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Periodic Voronoi (Delaunay) neighbour pairs of one frame.
@@ -63,7 +63,7 @@ def voronoi_neighbors(
         )
 
     # each Delaunay edge once: the edge opposite vertex k of triangle t, shared with
-    # neighbors[t, k]; keep it from the lower-numbered triangle (or a hull triangle)
+    # neighbours[t, k]; keep it from the lower-numbered triangle (or a hull triangle)
     nb = tri.neighbors
     t_idx = np.repeat(np.arange(simplices.shape[0]), 3)
     k_idx = np.tile(np.arange(3), simplices.shape[0])
@@ -95,7 +95,7 @@ def hexatic(positions, box, k=6, min_edge=1e-9):
     """psi_k,i and z_i from the Qhull bonds."""
     pos = _positions(positions)
     n = pos.shape[0]
-    i, _, d = voronoi_neighbors(pos, box, min_edge=min_edge)
+    i, _, d = voronoi_neighbours(pos, box, min_edge=min_edge)
     w = ((d[:, 0] + 1j * d[:, 1]) / np.hypot(d[:, 0], d[:, 1])) ** k
     z = np.bincount(i, minlength=n)
     sums = np.bincount(i, weights=w.real, minlength=n) + 1j * np.bincount(

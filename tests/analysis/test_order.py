@@ -11,7 +11,7 @@ from openactive.analysis import (
     order_timeseries,
     structure_factor,
     translational,
-    voronoi_neighbors,
+    voronoi_neighbours,
 )
 from openactive.crystal import triangular_lattice
 
@@ -73,7 +73,7 @@ def test_bond_flip_gives_two_dislocation_pairs():
     assert sorted(np.flatnonzero(z == 5).tolist()) == sorted([i, j])
     assert sorted(np.flatnonzero(z == 7).tolist()) == sorted([k, l])
     assert np.count_nonzero(z == 6) == len(r) - 4
-    ii, jj, _ = voronoi_neighbors(r, box)
+    ii, jj, _ = voronoi_neighbours(r, box)
     pairs = set(zip(ii.tolist(), jj.tolist(), strict=True))
     assert (k, l) in pairs and (i, j) not in pairs
     assert {(i, k), (i, l), (j, k), (j, l)} <= pairs  # each 5 touches each 7
@@ -83,7 +83,7 @@ def test_neighbours_are_symmetric_and_periodic():
     r, box = triangular_lattice(10, 8, 1.0)
     rng = np.random.default_rng(1)
     r = r + 0.12 * rng.standard_normal(r.shape)
-    i, j, d = voronoi_neighbors(r, box)
+    i, j, d = voronoi_neighbours(r, box)
     forward = {(a, b): v for a, b, v in zip(i.tolist(), j.tolist(), d, strict=True)}
     for (a, b), v in forward.items():
         np.testing.assert_allclose(forward[(b, a)], -v, atol=1e-12)
@@ -177,8 +177,8 @@ def test_voronoi_kernel_equals_the_qhull_triangulation(case):
     psi_ref, z_ref = qhull_reference.hexatic(r, box)
     np.testing.assert_array_equal(z, z_ref)
     np.testing.assert_allclose(psi, psi_ref, rtol=0, atol=1e-12)
-    assert _bond_set(*voronoi_neighbors(r, box)) == _bond_set(
-        *qhull_reference.voronoi_neighbors(r, box))
+    assert _bond_set(*voronoi_neighbours(r, box)) == _bond_set(
+        *qhull_reference.voronoi_neighbours(r, box))
 
 
 def test_voronoi_kernel_reports_a_bad_configuration():

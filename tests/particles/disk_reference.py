@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def direct_forces(positions, angles, box, model, f, D=2.0, Dp=3.0, k=1.0, c=0.5):
+def direct_forces(positions, angles, box, model, f, D=2.0, Dprime=3.0, k=1.0, c=0.5):
     """Direct O(N^2) pair sums: (-dU/dr, lambda), each (N, 2), minimum image."""
     L = np.asarray(box, dtype=float)
     n = len(positions)
@@ -21,8 +21,8 @@ def direct_forces(positions, angles, box, model, f, D=2.0, Dp=3.0, k=1.0, c=0.5)
             r = np.hypot(*d)
             if r < D:
                 F[i] -= 2 * c * k * (D - r) * d / r
-            if model == "pabp" and r < Dp:
-                A[i] += f * (1 - r / Dp) * (u[i] - u[j])
+            if model == "pabp" and r < Dprime:
+                A[i] += f * (1 - r / Dprime) * (u[i] - u[j])
     if model == "abp":
         A = f * u
     return F, A
@@ -39,13 +39,13 @@ def direct_energy(positions, box, D=2.0, k=1.0, c=0.5):
     return float(np.sum(np.where(r < D, c * k * (D - r) ** 2, 0.0)))
 
 
-def tree_forces(positions, angles, box, model, f, D=2.0, Dp=3.0, k=1.0, c=0.5):
+def tree_forces(positions, angles, box, model, f, D=2.0, Dprime=3.0, k=1.0, c=0.5):
     """The same sums over the pairs a periodic scipy cKDTree finds (for N too large for loops)."""
     from scipy.spatial import cKDTree
 
     L = np.asarray(box, dtype=float)
     wrapped = np.mod(positions, L)
-    pairs = cKDTree(wrapped, boxsize=L).query_pairs(max(D, Dp), output_type="ndarray")
+    pairs = cKDTree(wrapped, boxsize=L).query_pairs(max(D, Dprime), output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     d = wrapped[j] - wrapped[i]
     d -= L * np.round(d / L)
@@ -58,7 +58,7 @@ def tree_forces(positions, angles, box, model, f, D=2.0, Dp=3.0, k=1.0, c=0.5):
     u = np.column_stack([np.cos(angles), np.sin(angles)])
     if model == "abp":
         return F, f * u
-    b = np.where(r < Dp, f * (1 - r / Dp), 0.0)[:, None] * (u[i] - u[j])
+    b = np.where(r < Dprime, f * (1 - r / Dprime), 0.0)[:, None] * (u[i] - u[j])
     A = np.zeros((n, 2))
     np.add.at(A, i, b)
     np.add.at(A, j, -b)

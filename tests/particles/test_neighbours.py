@@ -1,4 +1,4 @@
-"""The Verlet list of the fused kernel (``openactive/particles/_neighbors.py``) vs brute force."""
+"""The Verlet list of the fused kernel (``openactive/particles/_neighbours.py``) vs brute force."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from openactive.crystal import lattice_spacing, triangular_lattice
-from openactive.particles._neighbors import VerletList
+from openactive.particles._neighbours import VerletList
 
 
 def crystal(n_x: int, n_y: int, seed: int = 0, noise: float = 0.3):

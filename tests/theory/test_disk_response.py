@@ -47,7 +47,7 @@ def test_pabp_kernel_matches_direct_pair_sum():
     """lambda_q of the linearised pABP force (direct NumPy pair sum) = f B(q) n_q."""
     n_x, n_y, f = 6, 4, 0.7
     a = lattice_spacing(1.0, 2.0)
-    Dp = 3.0
+    Dprime = 3.0
     r0, box = triangular_lattice(n_x, n_y, a)
     rng = np.random.default_rng(1)
     theta = rng.uniform(0, 2 * np.pi, size=n_x * n_y)
@@ -58,12 +58,13 @@ def test_pabp_kernel_matches_direct_pair_sum():
             if mu == nu_:
                 continue
             r = np.linalg.norm(_min_image(r0[nu_] - r0[mu], box))
-            if r < Dp:
-                lam[mu] += f * (n[mu] - n[nu_]) * (1 - r / Dp)
+            if r < Dprime:
+                lam[mu] += f * (n[mu] - n[nu_]) * (1 - r / Dprime)
     assert np.allclose(lam.sum(0), 0.0, atol=1e-12)  # action = reaction
     qs = crystal.lattice_wavevectors(n_x, n_y, a).reshape(-1, 2)
     F = np.exp(-1j * qs @ r0.T)
-    assert np.allclose(F @ lam, f * theory.pabp_kernel(qs, a, Dp)[:, None] * (F @ n), atol=1e-10)
+    assert np.allclose(F @ lam, f * theory.pabp_kernel(qs, a, Dprime)[:, None] * (F @ n),
+                       atol=1e-10)
 
 
 def test_disk_response_properties():
@@ -177,13 +178,13 @@ def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000
     """
     from scipy.sparse import coo_matrix
 
-    D, Dp = 2.0, 3.0
+    D, Dprime = 2.0, 3.0
     a = lattice_spacing(1.0, D)
     r0, box = triangular_lattice(n_x, n_y, a)
     N = len(r0)
     L = np.asarray(box)
     d0 = _min_image(r0[None, :, :] - r0[:, None, :], box)
-    i, j = np.nonzero(np.triu(np.hypot(d0[..., 0], d0[..., 1]) < Dp, 1))
+    i, j = np.nonzero(np.triu(np.hypot(d0[..., 0], d0[..., 1]) < Dprime, 1))
     P = len(i)
     M = coo_matrix(
         (np.r_[np.ones(P), -np.ones(P)], (np.r_[i, j], np.r_[np.arange(P), np.arange(P)])),
@@ -201,7 +202,7 @@ def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000
         v = (-np.clip(D - r, 0.0, None) / r)[..., None] * d  # repulsion on i (pair vector)
         n = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
         if model == "pabp":
-            v += f * (np.clip(1 - r / Dp, 0.0, None))[..., None] * (n[:, i] - n[:, j])
+            v += f * (np.clip(1 - r / Dprime, 0.0, None))[..., None] * (n[:, i] - n[:, j])
         F = (M @ v.transpose(1, 0, 2).reshape(P, 2 * R)).reshape(N, R, 2).transpose(1, 0, 2)
         if model == "abp":
             F += f * n
