@@ -501,3 +501,13 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
           f"{out / scene.name / 'summary.json'}; figures {', '.join(summary['figures'])}",
           file=sys.stderr)
     return summary
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (the scenes draw to files, never to a screen)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt

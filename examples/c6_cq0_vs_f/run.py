@@ -56,10 +56,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """2 x 2 panels: C_6 and C_q0 (columns) of ABP and pABP (rows), one curve per f."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
     for row, model in enumerate(MODELS):

@@ -70,10 +70,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """C_q0(r) per model with the prediction from the <u^2>(N) fit (a line, no fit to C)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
     from matplotlib.ticker import NullFormatter
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))

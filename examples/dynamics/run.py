@@ -81,10 +81,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """2 x 2: F_s(k, t) and MSD(t) (columns) of ABP and pABP (rows), one curve per f."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
     for row, model in enumerate(MODELS):

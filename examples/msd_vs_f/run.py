@@ -55,10 +55,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """MSD(t) per f, log-log, one panel per model, with t and t^0 guides."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
     import numpy as np
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))

@@ -44,10 +44,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Two panels, jtVM and pABP: Psi_6 and Psi_q0 against f, the melting interval shaded."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
     for ax, model in zip(axes, MODELS, strict=True):

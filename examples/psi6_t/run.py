@@ -45,10 +45,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """|psi_6|(t) per f with the steady window's mean +- error."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for c, (f, t, psi6, mean, err) in enumerate(arrays["curves"]):

@@ -35,10 +35,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Rows: f; columns: arg psi_6, arg psi_q0, z_i."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     from openactive.figures.snapshots import plot_coordination, plot_phase
 

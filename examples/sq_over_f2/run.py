@@ -60,10 +60,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """S(q)/f^2 of every run on log-log axes with q^2 and q^0 guides."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(5.5, 4.2))

@@ -99,10 +99,7 @@ def analyse(parts: dict, preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Three <u^2>(N) panels and the spectra at N = 10^4."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     from openactive import theory
     from openactive.crystal import brillouin_zone_reduce, lattice_wavevectors

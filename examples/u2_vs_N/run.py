@@ -99,10 +99,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """<u^2>(N) per model with the fitted constant (pair-wise) or C^f log sqrt(N) law."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = sr.pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     for ax, group in zip(axes, (("pabp", "abp"), ("jtvm", "spvm")), strict=True):
