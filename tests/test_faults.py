@@ -25,18 +25,19 @@ import openactive
 from openactive import SceneError, SimulationError, cli
 from openactive.run_directory import RunDirectory
 
-#: One scene per model, each running a few seconds on 2 cores, checkpointing often.
+#: One scene per model, each running about 4-5 s on 2 cores (well past the latest SIGINT of
+#: the test, 1.2 s after the first checkpoint), checkpointing often.
 LONG = {
-    "pabp": dict(model="pabp", n_x=16, n_y=16, f=0.1, steps=8000, output_every=100,
-                 checkpoint_every=500, seed=3),
-    "abp": dict(model="abp", n_x=16, n_y=16, f=0.05, steps=8000, output_every=100,
-                checkpoint_every=500, seed=3),
-    "jtvm": dict(model="jtvm", n_x=32, n_y=32, f=0.05, steps=6000, output_every=100,
-                 checkpoint_every=500, seed=3),
-    "spvm": dict(model="spvm", n_x=32, n_y=32, f=0.05, steps=6000, output_every=100,
-                 checkpoint_every=500, seed=3),
-    "lattice": dict(model="lattice", n_x=64, n_y=64, sigma=0.1, steps=8000, output_every=100,
-                    checkpoint_every=500, seed=3),
+    "pabp": dict(model="pabp", n_x=16, n_y=16, f=0.1, steps=16000, output_every=200,
+                 checkpoint_every=1000, seed=3),
+    "abp": dict(model="abp", n_x=16, n_y=16, f=0.05, steps=16000, output_every=200,
+                checkpoint_every=1000, seed=3),
+    "jtvm": dict(model="jtvm", n_x=32, n_y=32, f=0.02, steps=30000, output_every=500,
+                 checkpoint_every=1000, seed=3),
+    "spvm": dict(model="spvm", n_x=32, n_y=32, f=0.02, steps=30000, output_every=500,
+                 checkpoint_every=1000, seed=3),
+    "lattice": dict(model="lattice", n_x=64, n_y=64, sigma=0.1, steps=16000, output_every=200,
+                    checkpoint_every=1000, seed=3),
 }
 
 

@@ -135,9 +135,9 @@ model = "pabp"
 n_x = 16
 n_y = 16
 f = 0.05
-steps = 6000
-output_every = 250
-checkpoint_every = 500
+steps = 24000
+output_every = 1000
+checkpoint_every = 2000
 [grid]
 seed = [1, 2, 3, 4]
 [analysis]
@@ -161,7 +161,7 @@ figures = false
             assert proc.poll() is None, "the sweep ended before any run started"
             assert time.monotonic() < deadline, "no run started within 120 s"
             time.sleep(0.05)
-        time.sleep(rng.uniform(0.2, 2.0))
+        time.sleep(rng.uniform(0.2, 1.0))  # each run takes seconds: 2 of 4 have not begun
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its workers, at once
         proc.wait()  # its workers may take a moment more to exit: the restart waits for them

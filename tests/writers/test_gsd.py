@@ -333,13 +333,14 @@ def test_kill_9_leaves_a_valid_file_and_resume_is_byte_identical(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(Path(openactive.__file__).parents[1]))
     run = tmp_path / "run"
     committed = 0
-    for delay in (1.2, 1.6, 2.0):
+    for delay in (0.05, 0.3, 0.6):  # after the writer's first flush of each start
         proc = subprocess.Popen([sys.executable, str(script), str(run), str(committed)],
                                 stdout=subprocess.PIPE, env=env, text=True)
+        first = proc.stdout.readline()  # blocks until a segment is flushed (imports done)
         time.sleep(delay)
         proc.send_signal(signal.SIGKILL)
         out, _ = proc.communicate()
-        done = [int(s) for s in out.split()]
+        done = [int(s) for s in (first + out).split()]
         path = run / "trajectory.gsd"
         if not path.exists():
             assert not done and committed == 0
