@@ -177,15 +177,16 @@ class Simulation:
         t0 = time.perf_counter()
         status = "completed"
         try:
-            last = self._check(None)
+            last = self._check(None).positions
             with self._deferred_interrupt():
                 while self.engine.step_count < end:
                     now = self.engine.step_count
                     stop = min(end, self._next_stop(now))
                     self.engine.run(stop - now)
                     self._steps_run += stop - now
-                    last = self._check(last, stop - now)
-                    self._after_chunk()
+                    frame = self._check(last, stop - now)
+                    last = frame.positions
+                    self._after_chunk(frame)
                     if bar is not None:
                         bar.update(stop - now)
                         bar.set_postfix_str(f"t={self.engine.time:.6g}", refresh=False)
@@ -246,13 +247,15 @@ class Simulation:
         finally:
             signal.signal(signal.SIGINT, previous)
 
-    def _check(self, previous: np.ndarray | None, steps: int = 0) -> np.ndarray:
+    def _check(self, previous: np.ndarray | None, steps: int = 0) -> Frame:
         """Blow-up check after a chunk of ``steps`` steps: a non-finite position, or a runaway
         particle (cell) — one that moved more than half a box and more than half the mean
         spacing per step on average, which no stable overdamped step does; then the engine's
-        own checks (e.g. a valid vertex mesh). Returns the current positions."""
+        own checks (e.g. a valid vertex mesh). Returns the current frame (which the writers
+        due at this step then receive)."""
         e = self.engine
-        pos = e.state().positions
+        frame = e.state()
+        pos = frame.positions
         finite = np.all(np.isfinite(pos), axis=1)
         if not finite.all():
             raise SimulationError(
@@ -269,21 +272,22 @@ class Simulation:
                     f"half the mean spacing per step ({limit:.3g}); lower dt (now "
                     f"{self.scene.dt}) or f (now {self.scene.f})")
         e.check()
-        return pos
+        return frame
 
-    def _after_chunk(self) -> None:
-        self._fire_writers()
+    def _after_chunk(self, frame: Frame) -> None:
+        self._fire_writers(frame)
         if (self.directory is not None
                 and self.engine.step_count % self.scene.checkpoint_every == 0):
             self._save_checkpoint("running")
 
-    def _fire_writers(self) -> None:
+    def _fire_writers(self, frame: Frame | None = None) -> None:
+        """Give the writers due at this step its frame (``frame``, or a new one)."""
         step = self.engine.step_count
         if step == self._last_frame_step:
             return
         due = [w for w in self.writers if w.trigger(step)]
         if due:
-            frame = self.engine.state()
+            frame = self.engine.state() if frame is None else frame
             for w in due:
                 w.write(frame)
             self._last_frame_step = step
