@@ -206,15 +206,7 @@ class RunDirectory:
                                       f"{path.name} is missing (the checkpoint expects "
                                       f"{count} segments)")
             steps, shape = read_segment_header(path)
-            if len(shape) != 3 or shape[1] != n or shape[2] != 2:
-                raise SimulationError(f"segment {str(path)!r} holds positions of shape "
-                                      f"{shape}; this run has N = {n}")
-            want = np.arange(expected, expected + output_every * len(steps), output_every)
-            if len(steps) == 0 or not np.array_equal(steps, want):
-                raise SimulationError(f"segment {str(path)!r} holds steps "
-                                      f"{_brief(steps)}; expected {_brief(want)} (frames "
-                                      "missing or out of order)")
-            expected = int(steps[-1]) + output_every
+            expected = check_segment(path, steps, shape, n, output_every, expected)
             dcd = self.segment(TRAJECTORY, index)
             if dcd.is_file():
                 _check_dcd(dcd, len(steps), n)
@@ -228,6 +220,26 @@ class RunDirectory:
             return json.loads(path.read_text())
         except (OSError, ValueError) as exc:
             raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
+
+
+def check_segment(path: Path, steps: np.ndarray, shape: tuple[int, ...], n: int,
+                  output_every: int, expected: int) -> int:
+    """One frames segment: positions of shape ``(len(steps), n, 2)`` and steps ``expected,
+    expected + output_every, ...`` (no frame missing, none out of order; ``output_every`` 0
+    skips that check). A bad segment is a SimulationError naming it; returns the step the next
+    segment must start at."""
+    shape = tuple(shape)
+    if len(shape) != 3 or shape[1:] != (n, 2) or shape[0] != len(steps):
+        raise SimulationError(f"segment {str(path)!r} holds positions of shape {shape} and "
+                              f"{len(steps)} steps; this run has N = {n}")
+    if output_every <= 0:
+        return expected
+    want = expected + output_every * np.arange(len(steps))
+    if len(steps) == 0 or not np.array_equal(steps, want):
+        raise SimulationError(f"segment {str(path)!r} holds steps {_brief(steps)}; expected "
+                              f"{_brief(want)} (a segment is missing, or frames are out of "
+                              "order)")
+    return int(steps[-1]) + output_every
 
 
 def read_segment_header(path: Path) -> tuple[np.ndarray, tuple[int, ...]]:

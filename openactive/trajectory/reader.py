@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from openactive.errors import SimulationError
-from openactive.run_directory import FRAMES, RunDirectory
+from openactive.run_directory import FRAMES, RunDirectory, check_segment
 
 try:  # Python >= 3.11
     import tomllib
@@ -134,22 +134,13 @@ class Trajectory:
 
 def _check_segments(paths: list[Path], parts: list[dict], n: int, output_every: int) -> None:
     """Every segment holds N = ``n`` positions and the steps continue from one segment to the
-    next (no segment missing, none out of order); a bad one is named."""
+    next (:func:`openactive.run_directory.check_segment`); a bad one is named."""
     expected = 0
     for path, part in zip(paths, parts, strict=True):
         pos, steps = part.get("positions"), part.get("step")
         if pos is None or steps is None:
             raise SimulationError(f"segment {str(path)!r} lacks 'positions' or 'step'")
-        if pos.ndim != 3 or pos.shape[1:] != (n, 2) or len(steps) != pos.shape[0]:
-            raise SimulationError(f"segment {str(path)!r} holds positions of shape {pos.shape}"
-                                  f" and {len(steps)} steps; this run has N = {n}")
-        if output_every > 0 and len(steps):
-            want = expected + output_every * np.arange(len(steps))
-            if not np.array_equal(steps, want):
-                raise SimulationError(
-                    f"segment {str(path)!r} starts at step {int(steps[0])} (expected "
-                    f"{expected}) or skips steps: a segment is missing or out of order")
-            expected = int(steps[-1]) + output_every
+        expected = check_segment(path, steps, pos.shape, n, output_every, expected)
 
 
 def _load_npz(path: Path) -> dict[str, np.ndarray]:
