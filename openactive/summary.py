@@ -85,16 +85,14 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
         ``Psi_q0``, ``q0``, ``u2`` [length^2], ``S_small_q`` (the fit of
         :func:`small_q_slope`), ``files``.
     """
-    from openactive.pipeline import default_q_max
+    from openactive.pipeline import default_q_max, spread, steady_window
     from openactive.trajectory.reader import Trajectory
 
     directory = Path(directory)
     traj = Trajectory.open(directory)
     pos, box = np.asarray(traj.positions, dtype=np.float64), traj.box
     n_frames, n = pos.shape[:2]
-    window = np.arange(n_frames // 2, n_frames) if n_frames > 1 else np.arange(1)
-    frames = window[np.unique(np.round(np.linspace(0, window.size - 1,
-                                                   min(max_frames, window.size))).astype(int))]
+    frames = spread(steady_window(n_frames), max_frames)
     q, S = structure_factor(pos[frames], box, q_max=default_q_max(box, traj.n_x))
     q0 = first_peak(q, S)
     q_rad, S_rad = radial_average(q, S, dq)

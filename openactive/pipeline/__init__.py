@@ -31,8 +31,10 @@ from openactive.pipeline.run import (
     WHAT,
     analyze_run,
     default_q_max,
+    spread,
+    steady_window,
     validate_what,
 )
 
-__all__ = ["DEFAULT_WHAT", "Q_MAX_MARGIN", "WHAT", "analyze_run", "default_q_max",
-           "validate_what"]
+__all__ = ["DEFAULT_WHAT", "Q_MAX_MARGIN", "WHAT", "analyze_run", "default_q_max", "spread",
+           "steady_window", "validate_what"]

@@ -130,11 +130,11 @@ def order(run) -> dict:
 
 def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> dict:
     """C_6(r) and C_q0(r) over at most ``n_frames`` static frames: ``correlation.npz``."""
-    from openactive.pipeline.run import _spread
+    from openactive.pipeline.run import spread
 
     r_max_ = 0.5 * min(run.box) if r_max is None else float(r_max)
     dr_ = 0.1 * mean_distance(run.box, run.n) if dr is None else float(dr)
-    frames = _spread(run.static, n_frames)
+    frames = spread(run.static, n_frames)
     psi6_of(run, frames)
     corr = Correlation(r_max_, dr_)
     for t in _bar(run, frames, "C(r)"):

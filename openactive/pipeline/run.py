@@ -156,12 +156,12 @@ def analyze_run(
     )
     out = directory / "analysis"
     out.mkdir(exist_ok=True)
-    steady = np.arange(min(int(np.floor(steady_fraction * n_frames)), n_frames - 1), n_frames)
+    steady = steady_window(n_frames, steady_fraction)
     run = RunData(
         traj=traj, positions=pos, box=box, reference=ref, times=times, out=out,
-        steady=steady, static=_spread(steady, max_frames),
-        series=_spread(np.arange(n_frames), max_frames),
-        movie=_spread(np.arange(n_frames), movie_frames),
+        steady=steady, static=spread(steady, max_frames),
+        series=spread(np.arange(n_frames), max_frames),
+        movie=spread(np.arange(n_frames), movie_frames),
         figures=figures, progress=progress,
     )  # fmt: skip
     q_max_ = default_q_max(box, traj.n_x) if q_max is None else float(q_max)
@@ -248,7 +248,13 @@ def _checked(traj, directory: Path) -> tuple[np.ndarray, tuple[float, float], np
     return pos.astype(np.float64, copy=False), (float(Lx), float(Ly)), ref
 
 
-def _spread(indices: np.ndarray, at_most: int) -> np.ndarray:
+def steady_window(n_frames: int, steady_fraction: float = 0.5) -> np.ndarray:
+    """Indices of the frames from ``steady_fraction`` of the run on (at least the last)."""
+    start = min(int(np.floor(steady_fraction * n_frames)), n_frames - 1)
+    return np.arange(start, n_frames)
+
+
+def spread(indices: np.ndarray, at_most: int) -> np.ndarray:
     """At most ``at_most`` entries of ``indices``, evenly spread, always keeping the last."""
     indices = np.asarray(indices)
     if indices.size <= at_most:
