@@ -76,10 +76,10 @@ class ParticleEngine:
             raise SceneError(
                 f"the interaction range max(D, D') = {reach:g} reaches half the kernel route's "
                 f"z box ({LZ / 2:.4g}); lower D or dprime_ratio, or use route = 'fused'")
-        if max(self.model.D, self.model.Dprime) * 2 > min(box):
+        if reach * 2 > min(box):
             raise SimulationError(
                 f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
-                f"range {max(self.model.D, self.model.Dprime):.3f}: use n_x, n_y >= 4")
+                f"range {reach:.3f}: use n_x, n_y >= 4")
         self.system, self.integrator, self._fused = build(self.model)
         self.integrator.setRandomNumberSeed(scene.seed + 1)  # OpenMM treats 0 as "random"
         self._claim(fresh=True)
