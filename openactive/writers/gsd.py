@@ -42,6 +42,7 @@ from openactive.run_directory import GSD as GSD_NAME
 from openactive.run_directory import GSD_INDEX as COMMITS_NAME  # committed segments
 from openactive.tissue import cell_edges
 from openactive.trigger import Trigger
+from openactive.writers.writer import SegmentWriter
 
 #: HOOMD schema version written (float32 data: schema 1.x, as HOOMD-blue 4 writes).
 SCHEMA_VERSION = (1, 4)
@@ -137,7 +138,7 @@ def _types(names: list[str]) -> np.ndarray:
     return b.view(np.int8).reshape(len(names), width)
 
 
-class GSDWriter:
+class GSDWriter(SegmentWriter):
     """Buffers frames and appends them to ``DIR/trajectory.gsd`` on :meth:`flush`.
 
     Args:
@@ -170,16 +171,13 @@ class GSDWriter:
 
     def __init__(self, directory: str | os.PathLike, trigger: Trigger, *, scene: dict,
                  reference: np.ndarray, conventions: dict | None = None) -> None:
-        self.directory = Path(getattr(directory, "path", directory))
-        self.trigger = trigger
+        super().__init__(Path(getattr(directory, "path", directory)), trigger)
         self.scene = dict(scene)
         self.conventions = dict(conventions or {})
         self.reference = np.array(reference, dtype=np.float64)
         if self.reference.ndim != 2 or self.reference.shape[1] != 2:
             raise ValueError(f"GSDWriter: reference must be (N, 2), got {self.reference.shape}")
         self.model = str(self.scene.get("model", ""))
-        self._pending: list[dict[str, object]] = []
-        self._next_segment = 0
         self._shape: tuple | None = None
 
     def __repr__(self) -> str:
@@ -194,14 +192,10 @@ class GSDWriter:
     # ------------------------------------------------------------------ protocol
     def write(self, frame: Frame) -> None:
         """Buffer one frame (converted to its GSD chunks, float32)."""
-        self._pending.append(self._chunks(frame))
+        self._frames.append(self._chunks(frame))
 
-    def flush(self, segment: int) -> bool:
-        """Append the buffered frames as segment ``segment``; False when nothing was
-        buffered."""
-        if not self._pending:
-            return False
-        frames, self._pending = self._pending, []
+    def _commit(self, segment: int, frames: list[dict[str, object]]) -> None:
+        """Append the buffered frames as segment ``segment`` and record the commit."""
         if self.path.is_file():
             commits = self._read_commits()
             _append(self.path, frames, new_file=False)
@@ -212,8 +206,6 @@ class GSDWriter:
         commits.append({"segment": int(segment), "frames": _frame_count(self.path),
                         "bytes": self.path.stat().st_size})
         self._write_commits(commits)
-        self._next_segment = segment + 1
-        return True
 
     def truncate(self, segments: int) -> None:
         """Keep only the frames of the first ``segments`` segments (resume: the file then
@@ -223,8 +215,7 @@ class GSDWriter:
             SimulationError: ``trajectory.gsd`` holds frames but its commit record
                 ``trajectory.gsd.json`` is missing or lacks segment ``segments - 1``.
         """
-        self._pending = []
-        self._next_segment = int(segments)
+        super().truncate(int(segments))
         record = self.directory / COMMITS_NAME
         if segments == 0 or not self.path.is_file():
             self.path.unlink(missing_ok=True)
@@ -244,10 +235,6 @@ class GSDWriter:
 
     def _write_commits(self, commits: list[dict]) -> None:
         atomic_write_json(self.directory / COMMITS_NAME, {"format": 1, "segments": commits})
-
-    def close(self) -> None:
-        """Flush what is still buffered as the next segment."""
-        self.flush(self._next_segment)
 
     def __enter__(self) -> GSDWriter:
         return self
