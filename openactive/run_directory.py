@@ -28,6 +28,7 @@ import errno
 import json
 import os
 import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -157,24 +158,32 @@ class RunDirectory:
         for kind in SEGMENT_KINDS:
             remove_stale_temporaries(self.path / kind)
 
-    def lock(self) -> None:
-        """Take the exclusive lock of the directory (another process holding it is an
-        error naming the directory)."""
+    def lock(self, wait: float = 0.0) -> None:
+        """Take the exclusive lock of the directory. Another process holding it is an error
+        naming the directory, after waiting up to ``wait`` [s] for it to let go (e.g. the
+        workers of a sweep killed a moment ago, still exiting)."""
         if self._lock_fd is not None:
             return
         import fcntl
 
         path = self.file(LOCK)
         fd = _os_call(path, lambda: os.open(path, os.O_RDWR | os.O_CREAT, 0o666))
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            os.close(fd)
-            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise SimulationError(
-                    f"{str(self.path)!r} is in use by another openactive process (run, resume "
-                    "or analyze); wait for it to finish") from None
-            raise
+        deadline = time.monotonic() + wait
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except OSError as exc:
+                busy = exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES)
+                if busy and time.monotonic() < deadline:
+                    time.sleep(0.2)
+                    continue
+                os.close(fd)
+                if busy:
+                    raise SimulationError(
+                        f"{str(self.path)!r} is in use by another openactive process (run, "
+                        "resume or analyze); wait for it to finish") from None
+                raise
         self._lock_fd = fd
 
     def unlock(self) -> None:

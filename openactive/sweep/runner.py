@@ -18,8 +18,6 @@ sooner: see the sweep section of ``benchmarks/RESULTS.md``). On an existing clus
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import sys
 import time
 import uuid
@@ -31,12 +29,12 @@ from urllib.parse import urlparse
 
 from openactive import threads as _threads
 from openactive.atomic import atomic_write_json
+from openactive.run_directory import RunDirectory
 from openactive.sweep import results as _results
 from openactive.sweep.progress import Progress
 from openactive.sweep.spec import Point, SweepSpec
 
 ROW_FILE = "sweep.json"
-CHECKPOINT = "checkpoint.npz"
 #: How long a run waits for another process's lock on its directory [s].
 LOCK_WAIT_S = 60.0
 
@@ -73,12 +71,10 @@ def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
         out["threads"] = _threads.configure(keys["threads"])
         point = Scene.from_dict(keys)
         _wait_until_unlocked(d, LOCK_WAIT_S)
-        if (d / CHECKPOINT).is_file():
+        if RunDirectory(d).has_checkpoint:
             _check_same_scene(d, point)
             sim = Simulation.resume(d)
-        else:
-            if d.exists():  # an interrupted start left no checkpoint: nothing to resume
-                shutil.rmtree(d)
+        else:  # fresh, or a start killed before its first checkpoint (cleared by the run)
             sim = Simulation(point, output=d)
         with sim:  # releases the run directory's lock when done
             sim.run()
@@ -108,30 +104,13 @@ def finished_row(directory: str | Path, scene: dict[str, Any]) -> dict[str, Any]
 
 def _wait_until_unlocked(directory: Path, timeout: float) -> None:
     """Wait up to ``timeout`` [s] for another process's lock on the run directory to go (the
-    workers of a sweep killed a moment ago may still be exiting); past it, the run reports
-    the directory as in use."""
-    import fcntl
-
-    from openactive.run_directory import LOCK
-
-    path = directory / LOCK
-    if not path.is_file():
+    workers of a sweep killed a moment ago may still be exiting); past it, the directory is
+    reported as in use."""
+    if not directory.is_dir():
         return
-    deadline = time.monotonic() + timeout
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                if time.monotonic() > deadline:
-                    return
-                time.sleep(0.2)
-                continue
-            fcntl.flock(fd, fcntl.LOCK_UN)
-            return
-    finally:
-        os.close(fd)
+    probe = RunDirectory(directory)
+    probe.lock(wait=timeout)
+    probe.unlock()
 
 
 def _check_same_scene(directory: Path, scene) -> None:
@@ -286,7 +265,7 @@ class Sweep:
         d = self.output / p.name
         if p.scene is not None and finished_row(d, p.scene) is not None:
             return "finished"
-        if (d / CHECKPOINT).is_file():
+        if RunDirectory(d).has_checkpoint:
             return "resume"
         return "new"
 
