@@ -14,7 +14,9 @@ Layout of ``DIR`` (every file written atomically, see :mod:`openactive.atomic`):
     DIR/trajectory/NNNNNN.dcd the same positions for mdtraj / VMD, with DIR/topology.pdb
     DIR/trajectory.gsd        HOOMD GSD trajectory (OVITO, freud), with
     DIR/trajectory.gsd.json   its committed frame count and size per segment (for resume)
-    DIR/snapshot.png, DIR/analysis/   figures and measurements made after the run
+    DIR/snapshot.png          the closing summary's figures: the last frame, and S(q)
+    DIR/structure_factor.png
+    DIR/analysis/             the measurements of ``openactive analyze``
 
 Segments are numbered from 0; the checkpoint records how many are committed, and resuming
 deletes (only) the segment files numbered at or above that count. Nothing else in the
@@ -49,12 +51,13 @@ TOPOLOGY = "topology.pdb"
 GSD = "trajectory.gsd"
 GSD_INDEX = "trajectory.gsd.json"
 SNAPSHOT = "snapshot.png"
+STRUCTURE_FACTOR = "structure_factor.png"
 ANALYSIS = "analysis"
 
 #: The files a run writes at its top level (a fresh run refuses to overwrite any of them
 #: when the directory is not already one of ours).
 OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, GSD_INDEX, SNAPSHOT,
-             "structure_factor.png")
+             STRUCTURE_FACTOR)
 #: Segment folders and the suffix of their files.
 SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")

@@ -32,6 +32,7 @@ from openactive.analysis import (
     structure_factor,
     translational,
 )
+from openactive.run_directory import SNAPSHOT, STRUCTURE_FACTOR
 from openactive.tissue import cell_sides, new_edges
 
 
@@ -133,10 +134,10 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
                 t1 = new_edges(traj.cells[last - 1], cells)
         elif traj.model in ("abp", "pabp"):
             diameter = traj.scene.get("D")
-        snap = directory / "snapshot.png"
+        snap = directory / SNAPSHOT
         plot_snapshots(pos[last], box, psi6, psi_q0, z, path=snap, D=diameter, tissue=tissue,
                        t1_edges=t1)
-        sq = directory / "structure_factor.png"
+        sq = directory / STRUCTURE_FACTOR
         plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None)
         out["files"] = [str(snap), str(sq)]
     return out

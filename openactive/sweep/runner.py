@@ -29,7 +29,7 @@ from urllib.parse import urlparse
 
 from openactive import threads as _threads
 from openactive.atomic import atomic_write_json
-from openactive.run_directory import RunDirectory
+from openactive.run_directory import SCENE, RunDirectory
 from openactive.sweep import results as _results
 from openactive.sweep.progress import Progress
 from openactive.sweep.spec import Point, SweepSpec
@@ -120,7 +120,7 @@ def _check_same_scene(directory: Path, scene) -> None:
     except ModuleNotFoundError:  # pragma: no cover
         import tomli as tomllib
     try:
-        stored = tomllib.loads((directory / "scene.toml").read_text())
+        stored = tomllib.loads((directory / SCENE).read_text())
     except (OSError, tomllib.TOMLDecodeError):
         return
     want = scene.resolved()

@@ -25,7 +25,15 @@ from pathlib import Path
 import numpy as np
 
 from openactive.errors import SimulationError
-from openactive.run_directory import FRAMES, RunDirectory, check_segment
+from openactive.run_directory import (
+    FRAMES,
+    GSD,
+    METADATA,
+    REFERENCE,
+    SCENE,
+    RunDirectory,
+    check_segment,
+)
 
 try:  # Python >= 3.11
     import tomllib
@@ -81,33 +89,33 @@ class Trajectory:
         d = Path(directory)
         if not d.is_dir():
             raise SimulationError(f"run directory {str(d)!r} does not exist")
-        for name in ("scene.toml", "reference.npz"):
+        for name in (SCENE, REFERENCE):
             if not (d / name).is_file():
                 raise SimulationError(
                     f"{str(d / name)!r} is missing: {str(d)!r} is not an openactive run directory"
                 )
         try:
-            scene = tomllib.loads((d / "scene.toml").read_text())
+            scene = tomllib.loads((d / SCENE).read_text())
         except Exception as exc:  # noqa: BLE001 - any parse failure is corruption
             raise SimulationError(f"{str(d / 'scene.toml')!r} is corrupt: {exc}") from exc
         metadata = {}
-        if (d / "metadata.json").is_file():
+        if (d / METADATA).is_file():
             try:
-                metadata = json.loads((d / "metadata.json").read_text())
+                metadata = json.loads((d / METADATA).read_text())
             except json.JSONDecodeError as exc:
                 raise SimulationError(f"{str(d / 'metadata.json')!r} is corrupt: {exc}") from exc
-        ref = _load_npz(d / "reference.npz")
+        ref = _load_npz(d / REFERENCE)
         segments = RunDirectory(d).segments(FRAMES)
         if segments:
             parts = [_load_npz(p) for p in segments]
-        elif (d / "trajectory.gsd").is_file():  # a run that kept only its GSD trajectory
+        elif (d / GSD).is_file():  # a run that kept only its GSD trajectory
             from openactive.trajectory.gsdfile import read_gsd
 
-            parts = [read_gsd(d / "trajectory.gsd")]
+            parts = [read_gsd(d / GSD)]
         else:
             raise SimulationError(f"{str(d / 'frames')!r} holds no frames: the run wrote nothing")
 
-        _check_segments(segments or [d / "trajectory.gsd"], parts, ref["r0"].shape[0],
+        _check_segments(segments or [d / GSD], parts, ref["r0"].shape[0],
                         int(scene.get("output_every", 0)))
 
         def cat(key: str) -> np.ndarray | None:
