@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from openactive.parameters import DISK_MODELS, LATTICE_MODELS, VERTEX_MODELS
+
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.frame import Frame
     from openactive.scene import Scene
@@ -123,6 +125,6 @@ def models() -> tuple[str, ...]:
     return tuple(_REGISTRY)
 
 
-register(("abp", "pabp"), "openactive.particles.engine:ParticleEngine")
-register(("jtvm", "spvm"), "openactive.vertex.engine:VertexEngine")
-register(("lattice",), "openactive.lattice.engine:LatticeEngine")
+register(DISK_MODELS, "openactive.particles.engine:ParticleEngine")
+register(VERTEX_MODELS, "openactive.vertex.engine:VertexEngine")
+register(LATTICE_MODELS, "openactive.lattice.engine:LatticeEngine")

@@ -217,6 +217,10 @@ MODEL_KEYS: dict[str, tuple[Parameter, ...]] = {
     "lattice": _LATTICE,
 }
 MODELS: tuple[str, ...] = tuple(MODEL_KEYS)
+#: The model families: OpenMM disks, vertex tissues, the exact harmonic lattice.
+DISK_MODELS: tuple[str, ...] = ("abp", "pabp")
+VERTEX_MODELS: tuple[str, ...] = ("jtvm", "spvm")
+LATTICE_MODELS: tuple[str, ...] = ("lattice",)
 
 
 def keys_of(model: str) -> dict[str, Parameter]:

@@ -28,9 +28,6 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
-PARTICLE_MODELS = ("abp", "pabp")
-VERTEX_MODELS = ("jtvm", "spvm")
-LATTICE_MODELS = ("lattice",)
 MODELS = parameters.MODELS
 DEFAULT_STEPS = 1000
 

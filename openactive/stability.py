@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from openactive.crystal import lattice_spacing
+from openactive.parameters import DISK_MODELS, LATTICE_MODELS, VERTEX_MODELS
 from openactive.theory import DiskLinearResponse, VertexLinearResponse, pabp_kernel
 
 __all__ = [
@@ -55,9 +56,7 @@ __all__ = [
 ]
 
 SCHEMES = ("euler", "heun")
-DISK_MODELS = ("abp", "pabp")
-VERTEX_MODELS = ("jtvm", "spvm")
-EXACT_MODELS = ("lattice",)
+EXACT_MODELS = LATTICE_MODELS
 #: Brillouin-zone grid used when no lattice shape is given (it contains the M and K points,
 #: where the disk and vertex Hessians peak).
 _GRID = 48

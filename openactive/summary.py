@@ -32,6 +32,7 @@ from openactive.analysis import (
     structure_factor,
     translational,
 )
+from openactive.parameters import DISK_MODELS
 from openactive.run_directory import SNAPSHOT, STRUCTURE_FACTOR
 from openactive.tissue import cell_sides, new_edges
 
@@ -132,7 +133,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
             z = cell_sides(cells)
             if last > 0:
                 t1 = new_edges(traj.cells[last - 1], cells)
-        elif traj.model in ("abp", "pabp"):
+        elif traj.model in DISK_MODELS:
             diameter = traj.scene.get("D")
         snap = directory / SNAPSHOT
         plot_snapshots(pos[last], box, psi6, psi_q0, z, path=snap, D=diameter, tissue=tissue,

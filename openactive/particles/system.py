@@ -16,10 +16,11 @@ import openmm
 from integrators._overdamped import ROUTES
 from integrators.active_brownian import ActiveBrownianIntegrator
 from integrators.pair_active_brownian import PairActiveBrownianIntegrator
+from openactive.parameters import DISK_MODELS
 from openactive.particles import forces
 
 LZ = 4.0 * math.pi
-MODELS = ("abp", "pabp")
+MODELS = DISK_MODELS
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ from openactive.analysis import (
 from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
+from openactive.parameters import DISK_MODELS, VERTEX_MODELS
 from openactive.tissue import new_edges
 
 
@@ -33,8 +34,8 @@ class Skipped(Exception):
     change. ``analyze_run`` records it under ``"skipped"`` and does the others."""
 
 
-_PARTICLE_MODELS = ("abp", "pabp")
-_VERTEX_MODELS = ("jtvm", "spvm", "vm")
+_PARTICLE_MODELS = DISK_MODELS
+_VERTEX_MODELS = (*VERTEX_MODELS, "vm")  # "vm": runs written by an early version
 
 
 def _bar(run, frames, desc: str):

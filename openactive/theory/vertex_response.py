@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.parameters import VERTEX_MODELS
 from openactive.theory.linear_response import (
     _acoustic_eigenvalues,
     _check_arguments,
@@ -173,7 +174,7 @@ class VertexLinearResponse(_LinearResponse):
     def __init__(self, n_x: int, n_y: int, f: float, tau: float, model: str = "jtvm",
                  s0: float = 3.72, D_r: float | None = None, *, k: float = 1.0,
                  A0: float = 1.0, zeta: float = 1.0) -> None:
-        _check_arguments(model, ("jtvm", "spvm"), f, D_r,
+        _check_arguments(model, VERTEX_MODELS, f, D_r,
                          tau=tau, s0=s0, k=k, A0=A0, zeta=zeta)
         self.ell = float(np.sqrt(2.0 * A0 / (3.0 * np.sqrt(3.0))))
         super().__init__(n_x, n_y, np.sqrt(3.0) * self.ell)
