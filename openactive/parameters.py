@@ -21,7 +21,7 @@ PLATFORMS = ("CPU", "Reference", "CUDA", "OpenCL")
 PRECISIONS = ("single", "mixed", "double")
 INTEGRATORS = ("euler", "heun")
 INITIAL_STATES = ("lattice", "disordered")
-ROUTES = ("auto", "fused", "kernel")
+ROUTES = ("auto", "fused", "kernel", "numba")
 NOISES = ("stress", "force", "fdt")
 FORMATS = ("npz", "dcd", "gsd")
 MAX_SITES = 1 << 20
@@ -171,7 +171,8 @@ _DISK = (
     _p("precision", "choice", None, "unset = the platform's default; `single`, `mixed`, "
        "`double` on CUDA/OpenCL", choices=PRECISIONS),
     _p("route", "choice", "auto", "`fused` (float64 Numba pass behind OpenMM's PythonForce; "
-       "default on CPU/Reference) or `kernel` (OpenMM's own kernels; default on GPUs)",
+       "default on CPU/Reference), `kernel` (OpenMM's own kernels; default on GPUs) or "
+       "`numba` (float64 Numba kernels alone, no OpenMM; CPU)",
        choices=ROUTES),
     _p("initial", "choice", "lattice", "`lattice` (perfect triangular crystal) or "
        "`disordered` (random, then relaxed)", choices=INITIAL_STATES),

@@ -235,6 +235,10 @@ def _cross_check(v: dict[str, Any]) -> None:
                          f"multiple of 'output_every' = {v['output_every']}")
     if "platform" in v:
         precision, platform = v["precision"], v["platform"]
+        if v["route"] == "numba" and (platform != "CPU" or precision is not None):
+            raise SceneError(f"scene key 'route' = 'numba' runs float64 Numba kernels on the "
+                             f"CPU without OpenMM: leave 'platform' = 'CPU' (now {platform!r}) "
+                             f"and 'precision' unset (now {precision!r})")
         if precision is not None and platform == "Reference" and precision != "double":
             raise SceneError(f"scene key 'precision' = {precision!r}: the Reference platform "
                              "is always 'double'")

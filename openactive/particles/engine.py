@@ -14,15 +14,15 @@ from typing import ClassVar
 
 import numpy as np
 import openmm
-import scipy.optimize
 
 from openactive import threads
-from openactive.crystal import lattice_spacing, triangular_lattice
-from openactive.errors import SceneError, SimulationError
+from openactive.crystal import lattice_spacing
+from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.particles import forces
-from openactive.particles.initial import random_positions
-from openactive.particles.system import LZ, DiskModel, build
+from openactive.particles.initial import finite_array, initial_configuration
+from openactive.particles.numba_engine import NumbaDiskEngine
+from openactive.particles.system import build, disk_model
 from openactive.scene import Scene
 from openactive.units import strip
 
@@ -52,48 +52,32 @@ class ParticleEngine:
     _owner: ClassVar[weakref.ref | None] = None
 
     @classmethod
-    def from_scene(cls, scene: Scene) -> ParticleEngine:
-        """The engine of an ``abp`` / ``pabp`` scene (the engine contract)."""
+    def from_scene(cls, scene: Scene) -> ParticleEngine | NumbaDiskEngine:
+        """The engine of an ``abp`` / ``pabp`` scene (the engine contract): this class on the
+        OpenMM routes, :class:`~openactive.particles.numba_engine.NumbaDiskEngine` on
+        ``route = "numba"``."""
+        if choose_route(scene) == "numba":
+            return NumbaDiskEngine(scene)
         return cls(scene)
 
     def __init__(self, scene: Scene) -> None:
         self._stash: bytes | None = None
         self.scene = scene
         self.route = choose_route(scene)
-        a = lattice_spacing(scene.phi, scene.D)
-        lattice, box = triangular_lattice(scene.n_x, scene.n_y, a)
-        self.box = box
+        self.model = disk_model(scene, self.route)
+        self.box = self.model.box
         self.n_x, self.n_y = scene.n_x, scene.n_y
-        self.n = lattice.shape[0]
-        self.model = DiskModel(
-            model=scene.model, n=self.n, box=box, D=scene.D, Dprime=_pair_range(scene),
-            k=scene.k, pair_energy=scene.pair_energy, f=scene.force_prefactor * scene.f,
-            zeta=scene.zeta, D_r=scene.D_r_value, dt=scene.dt, scheme=scene.integrator,
-            route=self.route,
-        )
-        reach = max(self.model.D, self.model.Dprime)
-        if self.route == "kernel" and reach >= LZ / 2:
-            raise SceneError(
-                f"the interaction range max(D, D') = {reach:g} reaches half the kernel route's "
-                f"z box ({LZ / 2:.4g}); lower D or dprime_ratio, or use route = 'fused'")
-        if reach * 2 > min(box):
-            raise SimulationError(
-                f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
-                f"range {reach:.3f}: use n_x, n_y >= 4")
+        self.n = self.model.n
         self.system, self.integrator, self._fused = build(self.model)
         self.integrator.setRandomNumberSeed(scene.seed + 1)  # OpenMM treats 0 as "random"
         self._claim(fresh=True)
         self.context = self._make_context()
         self.context.setPositions(np.zeros((self.n, 3)))
         self.integrator.set_masks(self.n)
-        rng = np.random.default_rng(scene.seed)
-        if scene.initial == "lattice":
-            positions = lattice
-        else:
-            positions = self.relax(random_positions(self.n, box, rng))
+        positions, angles = initial_configuration(scene, self.model)
         self._reference = positions.copy()
         self.set_positions(positions)
-        self.set_angles(rng.uniform(0.0, 2.0 * np.pi, self.n))
+        self.set_angles(angles)
 
     # ---------------------------------------------------------------------------- set-up
     def _claim(self, fresh: bool = False) -> None:
@@ -128,20 +112,6 @@ class ParticleEngine:
         if name in KERNEL_PLATFORMS and self.scene.precision is not None:
             properties["Precision"] = self.scene.precision
         return openmm.Context(self.system, self.integrator, platform, properties)
-
-    def relax(self, positions: np.ndarray, gtol: float = 1e-8) -> np.ndarray:
-        """Minimise the repulsion energy from ``positions`` (the disordered start, SPEC §1)."""
-        relaxer = forces.FusedDiskForce(self.model.D, self.model.k, self.model.pair_energy,
-                                        0.0, 0.0, self.model.Dprime, *self.box)
-        zeros = np.zeros(self.n)
-
-        def fun(flat: np.ndarray) -> tuple[float, np.ndarray]:
-            energy, force = relaxer.evaluate(flat.reshape(-1, 2), zeros, active=False)
-            return energy, -force[:, :2].ravel()
-
-        result = scipy.optimize.minimize(fun, positions.ravel(), jac=True, method="L-BFGS-B",
-                                         options={"gtol": gtol, "ftol": 1e-16, "maxiter": 20000})
-        return result.x.reshape(-1, 2)
 
     # ---------------------------------------------------------------------------- protocol
     @property
@@ -216,7 +186,7 @@ class ParticleEngine:
 
     def set_positions(self, positions: np.ndarray) -> None:
         """Set ``(N, 2)`` positions [length] (z = 0)."""
-        positions = _finite_array("positions", positions, (self.n, 2))
+        positions = finite_array("positions", positions, (self.n, 2))
         xyz = np.zeros((self.n, 3))
         xyz[:, :2] = positions
         if self.route == "fused":
@@ -226,7 +196,7 @@ class ParticleEngine:
 
     def set_angles(self, angles: np.ndarray) -> None:
         """Set ``(N,)`` orientations [rad]."""
-        angles = _finite_array("angles", angles, (self.n,))
+        angles = finite_array("angles", angles, (self.n,))
         self._claim()
         if self.route == "fused":
             xyz = self._xyz()
@@ -288,6 +258,10 @@ class ParticleEngine:
 
     def restore(self, state: dict[str, np.ndarray]) -> None:
         """Restore :meth:`checkpoint` (same platform; OpenMM checkpoints are platform-specific)."""
+        if "numba_positions" in state:
+            raise SimulationError(f"the checkpoint was written by the numba route of "
+                                  f"{self.scene.model}, not by OpenMM's {self.route} route; "
+                                  "set route = 'numba'")
         if "openmm_checkpoint" not in state:
             raise SimulationError(f"the checkpoint is not of a disk model (it holds "
                                   f"{', '.join(sorted(state))}); this run is {self.scene.model}")
@@ -322,21 +296,3 @@ class ParticleEngine:
         return "mixed (float32 nonbonded, float64 integration)" if self.route == "kernel" \
             else "double (fused float64 force kernel)"
 
-
-def _pair_range(scene: Scene) -> float:
-    """D' [length], the range of pABP's pair weight beta; ABP has no pair activity, so its
-    force pass only needs the repulsion range D."""
-    return scene.dprime_ratio * scene.D if "dprime_ratio" in scene.keys() else scene.D
-
-
-def _finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a float64 array of ``shape`` with finite entries (else a ValueError that
-    says which: the shape, or the first non-finite entry)."""
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != shape:
-        raise ValueError(f"{name} must be a {shape} array, got shape {arr.shape}")
-    bad = np.flatnonzero(~np.isfinite(arr.reshape(shape[0], -1)).all(axis=1))
-    if bad.size:
-        raise ValueError(f"{name} of particle {int(bad[0])} is not finite "
-                         f"({arr[bad[0]]}); {bad.size} particle(s) affected")
-    return arr

@@ -316,6 +316,49 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
     return energy.sum()
 
 
+def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dprime, rc, gx,
+                   gy):  # pragma: no cover
+    """G_i = -dU/dr_i + lambda_i of every disk from its Verlet row (the ``numba`` route): the
+    formula of :func:`_pair` with its constants hoisted, and no energy.
+
+    Wrapped positions ``x, y`` in [0, L], ``cth, sth`` = u(theta). Rows are sorted by index,
+    pairs at r >= rc are skipped and dx is the minimum image, so each disk sums the same
+    pairs in the same (index) order whenever the list was built: the result depends on the
+    positions alone, with any number of threads. Writes ``gx, gy``."""
+    rc2 = rc * rc
+    D2 = D * D
+    Dp2 = Dprime * Dprime if f != 0.0 else -1.0
+    iDp = 1.0 / Dprime
+    kk = 2.0 * c * k
+    iLx = 1.0 / Lx
+    iLy = 1.0 / Ly
+    for i in numba.prange(x.shape[0]):
+        ax = 0.0
+        ay = 0.0
+        ci = cth[i]
+        si = sth[i]
+        xi = x[i]
+        yi = y[i]
+        for p in range(start[i], start[i + 1]):
+            j = nbrs[p]
+            dx = x[j] - xi
+            dy = y[j] - yi
+            dx -= Lx * np.rint(dx * iLx)
+            dy -= Ly * np.rint(dy * iLy)
+            r2 = dx * dx + dy * dy
+            if r2 < rc2:
+                r = math.sqrt(r2)
+                if r2 < D2:  # -dU/dr_i = -2 c k (D - r) d / r
+                    g = kk * (D - r) / r
+                    ax -= g * dx
+                    ay -= g * dy
+                if r2 < Dp2:  # f beta(r) (u_i - u_j)
+                    b = f * (1.0 - r * iDp)
+                    ax += b * (ci - cth[j])
+                    ay += b * (si - sth[j])
+        gx[i] = ax + f_self * ci
+        gy[i] = ay + f_self * si
+
 #: Verlet-list skin [length]: in the crystal (a = 1.905) the list then holds the first shell
 #: for r_c = D (6 entries) and two shells for D' (12), and at f = 0.1 it is rebuilt every
 #: ~50 (pABP) to ~500 (ABP) steps (``benchmarks/profile_particles.py`` prints builds/step).
@@ -329,3 +372,5 @@ _prepare = {False: numba.njit(cache=True)(_prepare_body),
             True: numba.njit(parallel=True)(_prepare_body)}
 _pass = {False: numba.njit(cache=True)(_pass_body),
          True: numba.njit(parallel=True)(_pass_body)}
+row_pass = {False: numba.njit(cache=True)(_row_pass_body),
+            True: numba.njit(parallel=True)(_row_pass_body)}

@@ -1,13 +1,61 @@
-"""Initial states of the disk models (SPEC §1) beyond the triangular lattice (which, with its
-numbering, lives in :mod:`openactive.crystal`): the disordered start."""
+"""Initial states of the disk models (SPEC §1), shared by every route: the perfect triangular
+lattice (whose sites and numbering live in :mod:`openactive.crystal`) or the disordered start
+(random positions, then relaxed), and uniform angles."""
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.optimize
 
-__all__ = ["random_positions"]
+from openactive.crystal import lattice_spacing, triangular_lattice
+from openactive.particles import forces
+from openactive.particles.system import DiskModel
+from openactive.scene import Scene
+
+__all__ = ["random_positions", "relax", "initial_configuration", "finite_array"]
 
 
 def random_positions(n: int, box: tuple[float, float], rng: np.random.Generator) -> np.ndarray:
-    """``n`` positions uniform in the box, ``(n, 2)``; relax them before use (see System)."""
+    """``n`` positions uniform in the box, ``(n, 2)``; relax them before use (:func:`relax`)."""
     return rng.uniform(0.0, 1.0, size=(n, 2)) * np.asarray(box, dtype=np.float64)
+
+
+def relax(model: DiskModel, positions: np.ndarray, gtol: float = 1e-8) -> np.ndarray:
+    """Minimise the repulsion energy of ``model`` from ``(N, 2)`` positions (L-BFGS)."""
+    relaxer = forces.FusedDiskForce(model.D, model.k, model.pair_energy, 0.0, 0.0,
+                                    model.Dprime, *model.box)
+    zeros = np.zeros(positions.shape[0])
+
+    def fun(flat: np.ndarray) -> tuple[float, np.ndarray]:
+        energy, force = relaxer.evaluate(flat.reshape(-1, 2), zeros, active=False)
+        return energy, -force[:, :2].ravel()
+
+    result = scipy.optimize.minimize(fun, positions.ravel(), jac=True, method="L-BFGS-B",
+                                     options={"gtol": gtol, "ftol": 1e-16, "maxiter": 20000})
+    return result.x.reshape(-1, 2)
+
+
+def initial_configuration(scene: Scene, model: DiskModel) -> tuple[np.ndarray, np.ndarray]:
+    """``(positions (N, 2), angles (N,))`` of the scene's start, from ``default_rng(seed)``:
+    the lattice or the relaxed disordered start (which draws its positions first), then angles
+    uniform on [0, 2 pi). Every route starts from the same state for the same seed."""
+    rng = np.random.default_rng(scene.seed)
+    lattice, _ = triangular_lattice(scene.n_x, scene.n_y, lattice_spacing(scene.phi, scene.D))
+    if scene.initial == "lattice":
+        positions = lattice
+    else:
+        positions = relax(model, random_positions(model.n, model.box, rng))
+    return positions, rng.uniform(0.0, 2.0 * np.pi, model.n)
+
+
+def finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float64 array of ``shape`` with finite entries (else a ValueError that
+    says which: the shape, or the first non-finite entry)."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must be a {shape} array, got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr.reshape(shape[0], -1)).all(axis=1))
+    if bad.size:
+        raise ValueError(f"{name} of particle {int(bad[0])} is not finite "
+                         f"({arr[bad[0]]}); {bad.size} particle(s) affected")
+    return arr

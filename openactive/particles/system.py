@@ -16,8 +16,11 @@ import openmm
 from integrators._overdamped import ROUTES
 from integrators.active_brownian import ActiveBrownianIntegrator
 from integrators.pair_active_brownian import PairActiveBrownianIntegrator
+from openactive.crystal import lattice_spacing, triangular_lattice
+from openactive.errors import SceneError, SimulationError
 from openactive.parameters import DISK_MODELS
 from openactive.particles import forces
+from openactive.scene import Scene
 
 LZ = 4.0 * math.pi
 MODELS = DISK_MODELS
@@ -35,7 +38,8 @@ class DiskModel:
         pair_energy: per-pair energy prefactor c in c k (D - r)^2 (1/2 = SPEC default).
         f: active force amplitude *as applied* (prefactor already multiplied in) [energy/length].
         zeta: friction. D_r: rotational diffusion [1/time].
-        dt: step [time]. scheme: ``"euler"`` | ``"heun"``. route: ``"fused"`` | ``"kernel"``.
+        dt: step [time]. scheme: ``"euler"`` | ``"heun"``. route: ``"fused"`` | ``"kernel"`` |
+            ``"numba"`` (no OpenMM System: ``openactive.particles.numba_engine``).
         eps: z-offset scale of the pABP kernel route [length].
     """
 
@@ -53,6 +57,28 @@ class DiskModel:
     scheme: str = "euler"
     route: str = "fused"
     eps: float = 1e-3
+
+
+def disk_model(scene: Scene, route: str) -> DiskModel:
+    """The :class:`DiskModel` of an ``abp`` / ``pabp`` scene on ``route`` (f as applied: the
+    scene's f times its ``force_prefactor``), after checking that the box holds the
+    interaction range (and, on the kernel route, that the z box does)."""
+    _, box = triangular_lattice(scene.n_x, scene.n_y, lattice_spacing(scene.phi, scene.D))
+    Dprime = scene.dprime_ratio * scene.D if "dprime_ratio" in scene.keys() else scene.D
+    m = DiskModel(model=scene.model, n=scene.n_x * scene.n_y, box=box, D=scene.D,
+                  Dprime=Dprime, k=scene.k, pair_energy=scene.pair_energy,
+                  f=scene.force_prefactor * scene.f, zeta=scene.zeta, D_r=scene.D_r_value,
+                  dt=scene.dt, scheme=scene.integrator, route=route)
+    reach = max(m.D, m.Dprime)
+    if route == "kernel" and reach >= LZ / 2:
+        raise SceneError(
+            f"the interaction range max(D, D') = {reach:g} reaches half the kernel route's "
+            f"z box ({LZ / 2:.4g}); lower D or dprime_ratio, or use route = 'fused'")
+    if reach * 2 > min(box):
+        raise SimulationError(
+            f"the box {box[0]:.3f} x {box[1]:.3f} is smaller than twice the interaction "
+            f"range {reach:.3f}: use n_x, n_y >= 4")
+    return m
 
 
 def build(

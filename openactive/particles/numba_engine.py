@@ -1,0 +1,238 @@
+"""NumbaDiskEngine: the disk models (SPEC §1) stepped by Numba kernels alone (``route = "numba"``).
+
+OpenMM's CPU platform runs a ``CustomIntegrator`` on its serial reference code, ~80 ns per disk
+per step before any force (``benchmarks/RESULTS.md``, the particles profile): more than the
+whole step of a tuned code. This route keeps the physics, the float64 force formula and the
+schemes of the OpenMM routes and drops that floor: per step, one force pass over a Verlet list
+(``forces.row_pass``), one drift and one rotation kernel (``integrators/numba_overdamped.py``),
+and one NumPy ``Generator`` draw of N standard normals for the angles. The unit vectors
+u(theta) are rotated step by step rather than recomputed (see the rotation kernel). Same
+scene, same initial
+state; the noise is another stream, so trajectories agree with the OpenMM routes in
+distribution, not bit for bit (tests compare both with the direct pair sum and with the exact
+discrete theory).
+
+Exactness and reproducibility: every disk sums its pairs in index order (the Verlet rows are
+sorted), every other loop is elementwise and the noise is drawn in order in the main thread,
+so a trajectory is bit-identical with any number of threads and whatever the chunks a run is
+cut into; the checkpoint (positions, angles, unit vectors, step, the Generator's state)
+resumes bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from integrators import numba_overdamped as kernels
+from openactive.crystal import lattice_spacing
+from openactive.errors import SimulationError
+from openactive.frame import Frame
+from openactive.particles import forces
+from openactive.particles._neighbours import VerletList
+from openactive.particles.initial import finite_array, initial_configuration
+from openactive.particles.system import disk_model
+from openactive.scene import Scene
+
+#: checkpoint keys of this route (``restore`` tells them from an OpenMM checkpoint)
+CHECKPOINT_KEYS = ("numba_positions", "numba_angles", "numba_directions", "numba_step",
+                   "numba_rng", "reference")
+
+
+class NumbaDiskEngine:
+    """An ``abp`` / ``pabp`` scene on the ``numba`` route (the engine contract).
+
+    Args:
+        scene: a validated :class:`~openactive.Scene` with ``model`` in (abp, pabp) and
+            ``route = "numba"``.
+
+    Attributes:
+        model: the :class:`~openactive.particles.system.DiskModel` (f as applied).
+        neighbour_list: the :class:`~openactive.particles._neighbours.VerletList` of the step.
+    """
+
+    route = "numba"
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> NumbaDiskEngine:
+        return cls(scene)
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.model = m = disk_model(scene, self.route)
+        self.box = (float(m.box[0]), float(m.box[1]))
+        self.n = m.n
+        self._f_self, self._f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
+        self._rc = max(m.D, m.Dprime) if m.model == "pabp" and m.f != 0.0 else m.D
+        skin = min(forces.SKIN, 0.5 * min(self.box) - self._rc - 1e-9)
+        self._parallel = self.n >= forces.PARALLEL_MIN_N
+        self.neighbour_list = VerletList(self.n, self.box, self._rc, skin,
+                                         parallel=self._parallel)
+        # exact twin for forces() and energy() (independent of the step's pass)
+        self._twin = forces.FusedDiskForce(m.D, m.k, m.pair_energy, self._f_self, self._f_pair,
+                                           m.Dprime, *self.box)
+        n = self.n
+        self._x, self._y, self._theta = np.empty(n), np.empty(n), np.empty(n)
+        # what the force pass reads: wrapped positions, cos and sin theta
+        self._xw, self._yw, self._cos, self._sin = (np.empty(n) for _ in range(4))
+        self._gx, self._gy, self._noise = np.empty(n), np.empty(n), np.empty(n)
+        if m.scheme == "heun":
+            self._xs, self._ys, self._g2x, self._g2y = (np.empty(n) for _ in range(4))
+        self._rng = np.random.default_rng((scene.seed, 1))  # a stream apart from the start's
+        self._step = 0
+        positions, angles = initial_configuration(scene, m)
+        self._reference = positions.copy()
+        self.set_state(positions=positions, angles=angles)
+
+    # ---------------------------------------------------------------------------- stepping
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` steps (Euler or Heun, see ``integrators/numba_overdamped.py``)."""
+        m = self.model
+        h = m.dt / m.zeta
+        s = math.sqrt(2.0 * m.D_r * m.dt)
+        Lx, Ly = self.box
+        p = self._parallel
+        for _ in range(int(steps)):
+            self._rng.standard_normal(self.n, out=self._noise)
+            self._force(self._gx, self._gy)
+            if m.scheme == "euler":
+                kernels.drift[p](self._x, self._y, self._gx, self._gy, h, self._x, self._y,
+                                 Lx, Ly, self._xw, self._yw)
+                kernels.rotate[p](self._theta, self._noise, s, self._cos, self._sin)
+            else:
+                kernels.drift[p](self._x, self._y, self._gx, self._gy, h, self._xs,
+                                 self._ys, Lx, Ly, self._xw, self._yw)
+                kernels.rotate[p](self._theta, self._noise, s, self._cos, self._sin)
+                self._force(self._g2x, self._g2y)
+                kernels.drift2[p](self._x, self._y, self._gx, self._gy, self._g2x,
+                                  self._g2y, 0.5 * h, self._x, self._y, Lx, Ly, self._xw,
+                                  self._yw)
+            self._step += 1
+
+    step = run
+
+    def _force(self, gx: np.ndarray, gy: np.ndarray) -> None:
+        """G = -dU/dr + lambda at the wrapped positions and cos/sin theta, into (gx, gy)."""
+        m = self.model
+        nl = self.neighbour_list
+        nl.update(self._xw, self._yw)
+        forces.row_pass[self._parallel](
+            self._xw, self._yw, self._cos, self._sin, nl.start, nl.neighbours, *self.box, m.D,
+            m.k, m.pair_energy, self._f_pair, self._f_self, m.Dprime, self._rc, gx, gy)
+
+    # ---------------------------------------------------------------------------- protocol
+    @property
+    def step_count(self) -> int:
+        return self._step
+
+    @property
+    def time(self) -> float:
+        return float(self._step * self.scene.dt)
+
+    def state(self) -> Frame:
+        """The current :class:`~openactive.Frame`: unwrapped positions and angles."""
+        return Frame(positions=self.positions(), angles=self.angles(), vertices=None,
+                     box=self.box, time=self.time, step_count=self.step_count)
+
+    def positions(self) -> np.ndarray:
+        """``(N, 2)`` unwrapped positions [length], float64."""
+        return np.column_stack([self._x, self._y])
+
+    def angles(self) -> np.ndarray:
+        """``(N,)`` orientations theta_mu [rad] (not folded into [0, 2 pi))."""
+        return self._theta.copy()
+
+    def set_state(self, *, positions: np.ndarray | None = None,
+                  angles: np.ndarray | None = None,
+                  vertices: np.ndarray | None = None) -> None:
+        """Set positions [length] and/or angles [rad]; disks have no vertices."""
+        if vertices is not None:
+            raise SimulationError(f"model {self.scene.model!r} has no vertices; set positions "
+                                  "or angles")
+        if positions is not None:
+            positions = finite_array("positions", positions, (self.n, 2))
+            self._x[:] = positions[:, 0]
+            self._y[:] = positions[:, 1]
+            self._xw[:] = kernels.wrap(self._x, self.box[0])
+            self._yw[:] = kernels.wrap(self._y, self.box[1])
+        if angles is not None:
+            self._theta[:] = finite_array("angles", angles, (self.n,))
+            np.cos(self._theta, out=self._cos)
+            np.sin(self._theta, out=self._sin)
+
+    def set_positions(self, positions: np.ndarray) -> None:
+        """Set ``(N, 2)`` positions [length]."""
+        self.set_state(positions=positions)
+
+    def set_angles(self, angles: np.ndarray) -> None:
+        """Set ``(N,)`` orientations [rad]."""
+        self.set_state(angles=angles)
+
+    def reference(self) -> np.ndarray:
+        """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed start)."""
+        return self._reference.copy()
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": (N, 2) -dU/dr, "active": (N, 2) lambda}`` [energy/length]."""
+        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
+
+    def interaction_forces(self) -> np.ndarray:
+        return self._twin.evaluate(self.positions(), self._theta, active=False)[1][:, :2]
+
+    def active_forces(self) -> np.ndarray:
+        return self._twin.evaluate(self.positions(), self._theta, interaction=False)[1][:, :2]
+
+    def energy(self) -> float:
+        """Repulsion energy U [energy]."""
+        return float(self._twin.evaluate(self.positions(), self._theta, active=False)[0])
+
+    def check(self) -> None:
+        """Disks have no state beyond positions, which ``Simulation`` checks."""
+
+    # ---------------------------------------------------------------------------- state
+    def checkpoint(self) -> dict[str, np.ndarray]:
+        """Exact state: unwrapped positions, angles, step and the noise Generator's state."""
+        return {"numba_positions": self.positions(), "numba_angles": self.angles(),
+                "numba_directions": np.column_stack([self._cos, self._sin]),
+                "numba_step": np.array(self._step, dtype=np.int64),
+                "numba_rng": np.array(json.dumps(self._rng.bit_generator.state)),
+                "reference": self._reference.copy()}
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`checkpoint` (a checkpoint of another route or model is refused)."""
+        missing = [key for key in CHECKPOINT_KEYS if key not in state]
+        if missing:
+            route = "an OpenMM route (fused or kernel)" if "openmm_checkpoint" in state \
+                else f"another model (it holds {', '.join(sorted(state))})"
+            hint = "; set route to the one it ran on" if "openmm_checkpoint" in state else ""
+            raise SimulationError(f"the checkpoint was written by {route}, not by the numba "
+                                  f"route of {self.scene.model}{hint}")
+        positions = np.asarray(state["numba_positions"])
+        if positions.shape != (self.n, 2):
+            raise SimulationError(f"the checkpoint holds N = {positions.shape[0]} particles; "
+                                  f"this scene has N = {self.n}")
+        try:
+            rng_state = json.loads(str(state["numba_rng"]))
+            rng = np.random.default_rng()
+            rng.bit_generator.state = rng_state
+        except (ValueError, TypeError, KeyError) as exc:
+            raise SimulationError(f"the checkpoint's random-number state is corrupt: {exc}") \
+                from exc
+        directions = np.asarray(state["numba_directions"], dtype=np.float64)
+        if directions.shape != (self.n, 2):
+            raise SimulationError(f"the checkpoint's directions have shape {directions.shape}; "
+                                  f"expected ({self.n}, 2)")
+        self.set_state(positions=positions, angles=np.asarray(state["numba_angles"]))
+        self._cos[:] = directions[:, 0]  # the rotated unit vectors, as they were
+        self._sin[:] = directions[:, 1]
+        self._rng = rng
+        self._step = int(state["numba_step"])
+        self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
+
+    def metadata(self) -> dict:
+        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dprime,
+                "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
+                "platform": "Numba (no OpenMM)", "precision": "double (float64 Numba kernels)",
+                "noise": "numpy PCG64, one standard normal per disk per step"}
