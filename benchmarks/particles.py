@@ -9,7 +9,11 @@ LAMMPS runs with 2 MPI ranks or with 1 rank x 2 OpenMP threads, whichever is fas
 (measured first, printed in the table).
 
     python benchmarks/particles.py [--sizes 1024 4096 16384 65536] [--repeats 5] [--threads 2]
-        [--routes fused kernel] [--no-lammps]
+        [--routes numba fused kernel] [--no-lammps]
+
+On the CPU the targets (issue 13.2) apply to the route ``route = "auto"`` picks there, ``numba``;
+the ``fused`` route (the default before it) is measured in the same run, and the numba row's
+"vs fused" column is the ratio of the two rows' ratios to the baseline.
 """
 
 from __future__ import annotations
@@ -87,7 +91,7 @@ def main() -> None:
     p.add_argument("--sizes", type=int, nargs="+", default=[1024, 4096, 16384, 65536])
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--routes", nargs="+", default=["fused", "kernel"])
+    p.add_argument("--routes", nargs="+", default=["numba", "fused", "kernel"])
     p.add_argument("--platform", default="CPU", help="OpenMM platform (CPU, CUDA, OpenCL)")
     p.add_argument("--no-lammps", action="store_true", help="skip the LAMMPS column")
     args = p.parse_args()
@@ -115,6 +119,8 @@ def main() -> None:
                 scene = openactive.Scene(model=model, n_x=side, n_y=side, f=0.1, dt=0.01,
                                          route=route, threads=threads, seed=1,
                                          platform=args.platform)
+                if route == "numba" and args.platform != "CPU":
+                    continue
                 sim = openactive.Simulation(scene)
                 ctx, base = baseline_context(sim, args.threads, args.platform)
                 sim.engine.step(steps // 5 + 1)  # warm up: JIT, neighbour lists
@@ -159,12 +165,15 @@ def main() -> None:
         "over those samples is the column (ours / LAMMPS = our median / its median).",
         "",
         "| N | model | route | ours [particle-steps/s] | baseline [particle-steps/s] | "
-        "ratio | target | LAMMPS ABP [particle-steps/s] | LAMMPS as | ours / LAMMPS ABP | "
-        "target |",
-        "|---:|---|---|---:|---:|---:|---|---:|---|---:|---|",
+        "ratio | target | vs fused | LAMMPS ABP [particle-steps/s] | LAMMPS as | "
+        "ours / LAMMPS ABP | target |",
+        "|---:|---|---|---:|---:|---:|---|---:|---:|---|---:|---|",
     ]
-    default = "fused" if args.platform in ("CPU", "Reference") else "kernel"
+    default = {"CPU": "numba", "Reference": "fused"}.get(args.platform, "kernel")
+    fused_ratio = {(row[0], row[1]): row[5] for row in rows if row[2] == "fused"}
     for n, model, route, a, b, r, t, c, rc, mode in rows:
+        versus = (f"{r / fused_ratio[n, model]:.2f}x" if (n, model) in fused_ratio
+                  and route != "fused" else "")
         if route == default:  # the route `route = "auto"` picks: the targets apply to it
             verdict = f">= {t} ({'met' if r >= t else 'missed'})"
         else:
@@ -175,11 +184,13 @@ def main() -> None:
         peer_target = (f">= {pt} ({'met' if rc >= pt else 'missed'})"
                        if c is not None and n == 16384 and route == default else "")
         lines.append(f"| {n} | {model} | {route} | {a:.3e} | {b:.3e} | {r:.3f} | {verdict} | "
-                     f"{peer} | {peer_target} |")
-    lines += ["", "`fused` (the default on CPU/Reference): one float64 Numba pass behind a "
-              "`PythonForce`. `kernel` (the default on CUDA/OpenCL): OpenMM's own kernels only; "
-              "on the CPU it pays for vector functions and, for pABP, two extra force "
-              "evaluations per step."]
+                     f"{versus} | {peer} | {peer_target} |")
+    lines += ["", "`numba` (the default on the CPU): Numba force pass, drift and rotation "
+              "kernels and a NumPy Generator, no OpenMM. `fused` (the default on Reference, and "
+              "on the CPU before the numba route): one float64 Numba pass behind a "
+              "`PythonForce`, stepped by OpenMM's CustomIntegrator. `kernel` (the default on "
+              "CUDA/OpenCL): OpenMM's own kernels only; on the CPU it pays for vector functions "
+              "and, for pABP, two extra force evaluations per step."]
     write_section("particles" if args.platform == "CPU" else f"particles-{args.platform}",
                   "\n".join(lines))
 

@@ -1,4 +1,5 @@
-"""Where a step of the fused disk route goes (issue 13.1), at N = 4096, 16384, 65536.
+"""Where a step of the disk routes goes (issue 13.1), at N = 4096, 16384, 65536: the fused
+route (OpenMM's CustomIntegrator around a Numba pass) and the numba route (no OpenMM).
 
 For ABP and pABP from the lattice (f = 0.1, dt = 0.01), each part timed on its own in one
 process, median of interleaved repeats [ms per step]:
@@ -17,13 +18,18 @@ process, median of interleaved repeats [ms per step]:
 * **before**: with ``--before COMMIT``, that commit's ``FusedDiskForce`` on the same state,
   interleaved with today's, for the speed-up of the force pass (median of the ratios).
 
+The numba route (``NumbaDiskEngine``) is split into *noise* (the Generator's N normals),
+*list check* (largest displacement since the build), *pairs* (``forces.row_pass``), *drift*
+and *rotate* (``integrators/numba_overdamped.py``) and *rebuild* (amortised), with its own
+*output* per step, in the ``particles-profile-numba`` section.
+
 Each part's time is the least of its interleaved repeats (on a shared machine, the closest to
 the part's own cost); the speed-up is the median of the per-repeat ratios.
 
     nice -n 10 python benchmarks/profile_particles.py [--sizes 4096 16384 65536] [--threads 2]
         [--before 53779a9~1]
 
-Writes the ``particles-profile`` section of RESULTS.md.
+Writes the ``particles-profile`` and ``particles-profile-numba`` sections of RESULTS.md.
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
+from integrators import numba_overdamped  # noqa: E402
 from openactive.particles import _neighbours, forces  # noqa: E402
 from openactive.particles.system import build  # noqa: E402
 from openactive.units import strip  # noqa: E402
@@ -107,7 +114,7 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
     n = n_side * n_side
     steps = max(20, int(1.5e6 // n))
     scene = openactive.Scene(model=model, n_x=n_side, n_y=n_side, f=0.1, dt=0.01,
-                             threads=threads, seed=1)
+                             threads=threads, seed=1, route="fused")
     sim = openactive.Simulation(scene)
     engine = sim.engine
     fused = engine._fused
@@ -172,6 +179,13 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
     out["builds_per_step"] = builds_per_step
     out["transfer"] = out["fetch"] - out["floor"]
     out["entries"] = nl.start[-1] / n
+    out["output"] = output_cost(scene, engine)
+    return out
+
+
+def output_cost(scene: openactive.Scene, engine) -> float:
+    """ms per step of writing frames every 100 steps and a checkpoint every 1000 (a run into a
+    directory, minus the bare steps; least of 2)."""
     totals, bare = [], []
     out_steps = 1000
     for _ in range(2):
@@ -181,7 +195,51 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
                                   output=Path(tmp) / "run").run(out_steps)
             totals.append((time.perf_counter() - t0) * 1e3 / out_steps)
         bare.append(per_call(lambda: engine.step(out_steps), 1) / out_steps)  # noqa: B023
-    out["output"] = min(totals) - min(bare)
+    return min(totals) - min(bare)
+
+
+def profile_numba(n_side: int, model: str, threads: int, repeats: int) -> dict:
+    """The numba route's step split into its kernels (ms per step, least of the repeats)."""
+    n = n_side * n_side
+    steps = max(20, int(1.5e6 // n))
+    scene = openactive.Scene(model=model, n_x=n_side, n_y=n_side, f=0.1, dt=0.01,
+                             threads=threads, seed=1, route="numba")
+    e = openactive.Simulation(scene).engine
+    nl, m, p = e.neighbour_list, e.model, e._parallel
+    e.step(steps)
+    b0 = nl.builds
+    e.step(5 * steps)
+    builds_per_step = (nl.builds - b0) / (5 * steps)
+    x, y, th, c, sn = (a.copy() for a in (e._xw, e._yw, e._theta, e._cos, e._sin))
+    gx, gy, xo, yo = (np.empty(n) for _ in range(4))
+    Lx, Ly = e.box
+    parts = {
+        "step": lambda: e.step(steps),
+        "noise": lambda: [e._rng.standard_normal(n, out=e._noise) for _ in range(steps)],
+        "check": lambda: [_neighbours._kernels["moved", p](x, y, nl.x0, nl.y0, Lx, Ly,
+                                                           0.25 * nl.skin * nl.skin)
+                          for _ in range(steps)],
+        "pairs": lambda: [forces.row_pass[p](x, y, c, sn, nl.start, nl.neighbours, Lx, Ly, m.D,
+                                             m.k, m.pair_energy, e._f_pair, e._f_self,
+                                             m.Dprime, e._rc, gx, gy) for _ in range(steps)],
+        "drift": lambda: [numba_overdamped.drift[p](e._x, e._y, gx, gy, 0.0, xo, yo, Lx, Ly,
+                                                    x, y) for _ in range(steps)],
+        "rotate": lambda: [numba_overdamped.rotate[p](th, e._noise, 0.0, c, sn)
+                           for _ in range(steps)],
+    }
+    for fn in parts.values():
+        fn()
+    times = {k: [] for k in parts}
+    for _ in range(repeats):
+        for k, fn in parts.items():
+            times[k].append(per_call(fn, 1) / steps)
+    out = {k: min(v) for k, v in times.items()}
+    out["rebuild"] = per_call(lambda: nl.build(x, y), 3) * builds_per_step
+    out["builds_per_step"] = builds_per_step
+    out["entries"] = nl.start[-1] / n
+    out["overhead"] = out["step"] - sum(out[k] for k in ("noise", "check", "pairs", "drift",
+                                                         "rotate", "rebuild"))
+    out["output"] = output_cost(scene, e)
     return out
 
 
@@ -191,15 +249,22 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--before", default=None, help="commit whose force pass to compare")
+    p.add_argument("--numba-only", action="store_true", help="profile the numba route only")
     args = p.parse_args()
     load0 = os.getloadavg()[0]
-    rows = []
+    rows, numba_rows = [], []
     for n in args.sizes:
         side = int(round(n**0.5))
         for model in ("abp", "pabp"):
+            r = profile_numba(side, model, args.threads, args.repeats)
+            numba_rows.append((side * side, model, r))
+            print(f"N={side * side} {model} numba: " + ", ".join(
+                f"{k} {v:.3f}" for k, v in r.items() if isinstance(v, float)), flush=True)
+            if args.numba_only:
+                continue
             r = profile(side, model, args.threads, args.repeats, args.before)
             rows.append((side * side, model, r))
-            print(f"N={side * side} {model}: " + ", ".join(
+            print(f"N={side * side} {model} fused: " + ", ".join(
                 f"{k} {v:.3f}" for k, v in r.items() if isinstance(v, float)), flush=True)
     load1 = os.getloadavg()[0]
     before = (f" `before`: the force pass of commit {args.before}, interleaved with today's, on "
@@ -241,7 +306,35 @@ def main() -> None:
         "then evaluates the expression; with the force bookkeeping of `calcForcesAndEnergy` "
         "this is the floor, ~80 ns per disk per step, which 2 threads do not shorten.",
     ]
-    write_section("particles-profile", "\n".join(lines))
+    if rows:
+        write_section("particles-profile", "\n".join(lines))
+    numba_lines = [
+        "## Particles: where a numba-route step goes (issue 13.1)",
+        "",
+        f"`python benchmarks/profile_particles.py` on {machine()}, {args.threads} threads, "
+        f"least of {args.repeats} interleaved repeats, ms per step; ABP and pABP from the "
+        f"lattice, f = 0.1, dt = 0.01 (1-min load average {load0:.1f} at the start, "
+        f"{load1:.1f} at the end).",
+        "",
+        "| N | model | step | noise | list check | pairs | drift | rotate | rebuild (amortised) "
+        "| Python overhead | output | list entries/disk | builds/step |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for n, model, r in numba_rows:
+        numba_lines.append(
+            f"| {n} | {model} | {r['step']:.3f} | {r['noise']:.3f} | {r['check']:.3f} | "
+            f"{r['pairs']:.3f} | {r['drift']:.3f} | {r['rotate']:.3f} | {r['rebuild']:.4f} | "
+            f"{r['overhead']:.3f} | {r['output']:.3f} | {r['entries']:.1f} | "
+            f"{r['builds_per_step']:.4f} |")
+    numba_lines += [
+        "",
+        "*noise* = one NumPy Generator draw of N standard normals (serial); *pairs* = "
+        "`forces.row_pass` over the Verlet rows; *drift*, *rotate* = the update kernels "
+        "(rotate turns u by a series in the small angle increment instead of calling cos and "
+        "sin); *Python overhead* = step minus its parts (the loop and the kernel calls); "
+        "*output* as above. No OpenMM floor: the parts are the whole step.",
+    ]
+    write_section("particles-profile-numba", "\n".join(numba_lines))
 
 
 if __name__ == "__main__":

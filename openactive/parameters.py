@@ -170,9 +170,9 @@ _DISK = (
     _p("platform", "choice", "CPU", "OpenMM platform", choices=PLATFORMS, fold_case=True),
     _p("precision", "choice", None, "unset = the platform's default; `single`, `mixed`, "
        "`double` on CUDA/OpenCL", choices=PRECISIONS),
-    _p("route", "choice", "auto", "`fused` (float64 Numba pass behind OpenMM's PythonForce; "
-       "default on CPU/Reference), `kernel` (OpenMM's own kernels; default on GPUs) or "
-       "`numba` (float64 Numba kernels alone, no OpenMM; CPU)",
+    _p("route", "choice", "auto", "`numba` (float64 Numba kernels alone, no OpenMM; default "
+       "on CPU), `fused` (float64 Numba pass behind OpenMM's PythonForce; default on "
+       "Reference) or `kernel` (OpenMM's own kernels; default on GPUs)",
        choices=ROUTES),
     _p("initial", "choice", "lattice", "`lattice` (perfect triangular crystal) or "
        "`disordered` (random, then relaxed)", choices=INITIAL_STATES),

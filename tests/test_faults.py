@@ -26,12 +26,13 @@ from openactive import SceneError, SimulationError, cli
 from openactive.run_directory import RunDirectory
 
 #: One scene per model, each running about 4-5 s on 2 cores (well past the latest SIGINT of
-#: the test, 1.2 s after the first checkpoint), checkpointing often.
+#: the test, 1.2 s after the first checkpoint), checkpointing often. The disks run on the
+#: numba route (the CPU's default), ~0.1 ms (pABP) and ~0.04 ms (ABP) a step at N = 256.
 LONG = {
-    "pabp": dict(model="pabp", n_x=16, n_y=16, f=0.1, steps=16000, output_every=200,
-                 checkpoint_every=1000, seed=3),
-    "abp": dict(model="abp", n_x=16, n_y=16, f=0.05, steps=16000, output_every=200,
-                checkpoint_every=1000, seed=3),
+    "pabp": dict(model="pabp", n_x=16, n_y=16, f=0.1, steps=40000, output_every=400,
+                 checkpoint_every=2000, seed=3),
+    "abp": dict(model="abp", n_x=16, n_y=16, f=0.05, steps=100000, output_every=1000,
+                checkpoint_every=5000, seed=3),
     "jtvm": dict(model="jtvm", n_x=32, n_y=32, f=0.02, steps=30000, output_every=500,
                  checkpoint_every=1000, seed=3),
     "spvm": dict(model="spvm", n_x=32, n_y=32, f=0.02, steps=30000, output_every=500,
@@ -335,16 +336,19 @@ def test_a_dt_above_the_stability_bound_is_refused_before_any_work(model, tmp_pa
     openactive.Simulation(scene.replace(dt=0.95 * dt_max))  # below the bound: accepted
 
 
-def test_a_nan_during_the_run_stops_it_with_the_cause_and_keeps_the_checkpoint(tmp_path):
-    sim = openactive.Simulation(_small(), output=tmp_path / "r")
+@pytest.mark.parametrize("route", ["fused", "numba"])
+def test_a_nan_during_the_run_stops_it_with_the_cause_and_keeps_the_checkpoint(tmp_path, route):
+    sim = openactive.Simulation(_small(route=route), output=tmp_path / "r")
     sim.run(100)
-    pos = sim.state().positions
-    pos[3] = [np.inf, 0.0]
-    sim.engine._claim()  # write straight into the Context, as a numerical blow-up would
-    xyz = np.zeros((64, 3))
-    xyz[:, :2], xyz[:, 2] = pos, sim.state().angles
-    xyz[3] = [np.nan, 0.0, 0.0]
-    sim.engine.context.setPositions(xyz)
+    if route == "fused":
+        sim.engine._claim()  # write straight into the Context, as a numerical blow-up would
+        xyz = np.zeros((64, 3))
+        xyz[:, :2], xyz[:, 2] = sim.state().positions, sim.state().angles
+        xyz[3] = [np.nan, 0.0, 0.0]
+        sim.engine.context.setPositions(xyz)
+    else:
+        sim.engine._x[3] = np.nan  # straight into the engine's state, past set_state's check
+        sim.engine._xw[3] = np.nan
     with pytest.raises(SimulationError, match="non-finite|not finite|NaN"):
         sim.run(100)
     good = openactive.Simulation.resume(tmp_path / "r")
@@ -389,7 +393,7 @@ def test_analyze_into_a_path_that_is_a_file_is_a_clean_error(tmp_path, capsys):
 
 
 def test_a_nan_inside_an_openmm_step_names_the_cause_and_a_safe_setting():
-    sim = openactive.Simulation(_small())
+    sim = openactive.Simulation(_small(route="fused"))
     xyz = np.zeros((64, 3))
     xyz[:, :2] = sim.state().positions
     xyz[3] = [np.nan, 0.0, 0.0]

@@ -30,10 +30,14 @@ KERNEL_PLATFORMS = ("CUDA", "OpenCL")
 
 
 def choose_route(scene: Scene) -> str:
-    """``route = "auto"``: the fused float64 route on CPU/Reference, OpenMM's kernels on GPUs."""
+    """``route = "auto"``: the numba route on the CPU (the fastest there: no OpenMM floor,
+    ``benchmarks/RESULTS.md``), the fused float64 route on Reference, OpenMM's kernels on
+    GPUs."""
     if scene.route != "auto":
         return scene.route
-    return "kernel" if scene.platform in KERNEL_PLATFORMS else "fused"
+    if scene.platform in KERNEL_PLATFORMS:
+        return "kernel"
+    return "numba" if scene.platform == "CPU" and scene.precision is None else "fused"
 
 
 class ParticleEngine:

@@ -49,7 +49,7 @@ def test_run_directory_contents_and_mdtraj(tmp_path):
     assert meta["status"] == "completed" and meta["step_count"] == 300
     assert meta["conventions"]["force_prefactor"] == 1.0
     assert meta["conventions"]["D_r"] == pytest.approx(1 / (2 * 2.0))
-    assert meta["conventions"]["route"] == "fused" and meta["seed"] == 5
+    assert meta["conventions"]["route"] == "numba" and meta["seed"] == 5  # the CPU's default
     assert meta["steps_per_s"] > 0
     assert openactive.Scene.load(out / "scene.toml").resolved() == sim.scene.resolved()
 
