@@ -27,9 +27,14 @@ def test_every_model_has_an_engine_and_every_engine_a_scene() -> None:
         engine.engine_class("vm")
 
 
-@pytest.mark.parametrize("model", sorted(SCENES))
+#: the disks' OpenMM route on the CPU (``SCENES`` runs them on the default, numba route)
+FUSED = {f"{m}_fused": {**SCENES[m], "route": "fused"} for m in ("abp", "pabp")}
+
+
+@pytest.mark.parametrize("model", sorted(SCENES) + sorted(FUSED))
 def test_engine_satisfies_the_protocol_and_restores_exactly(model: str) -> None:
-    eng = make_engine(openactive.Scene(**SCENES[model], seed=2))
+    keys = {**SCENES, **FUSED}[model]
+    eng = make_engine(openactive.Scene(**keys, seed=2))
     assert isinstance(eng, engine.Engine)
     eng.run(30)
     frame = eng.state()
@@ -37,7 +42,7 @@ def test_engine_satisfies_the_protocol_and_restores_exactly(model: str) -> None:
     saved = eng.checkpoint()
     eng.run(20)
     after = eng.state().positions
-    other = make_engine(openactive.Scene(**SCENES[model], seed=2))  # fresh, at step 0
+    other = make_engine(openactive.Scene(**keys, seed=2))  # fresh, at step 0
     other.restore(saved)
     assert other.step_count == 30
     other.run(20)
@@ -50,11 +55,11 @@ def test_engine_satisfies_the_protocol_and_restores_exactly(model: str) -> None:
     eng.check()
 
 
-@pytest.mark.parametrize("model", ["abp", "lattice"])
+@pytest.mark.parametrize("model", ["abp", "abp_fused", "lattice"])
 def test_interaction_force_is_minus_the_energy_gradient(model: str) -> None:
     """Central differences of energy() against forces()["interaction"] (positions are the
     configuration of these models; the error of the difference is O(h^2))."""
-    eng = make_engine(openactive.Scene(**SCENES[model], seed=4))
+    eng = make_engine(openactive.Scene(**{**SCENES, **FUSED}[model], seed=4))
     eng.run(50)
     pos = eng.state().positions
     force = eng.forces()["interaction"]
