@@ -12,7 +12,7 @@
 # 3. runs benchmarks/gpu_throughput.py: force and one-step checks in single, mixed and double
 #    precision, a pABP <u^2> check against theory.disk_u2, and the throughput of pABP and ABP
 #    at N = 16384 ... 1048576 against OpenMM's BrownianIntegrator on the same GPU and the CPU
-#    fused route;
+#    numba route (the CPU default);
 # writing everything to $OUT: gpu_check.md (the table), gpu_check.json, pytest_cuda.txt,
 # environment.txt, log.txt. Record the table afterwards with
 #   python benchmarks/gpu_throughput.py --record "$OUT/gpu_check.json"

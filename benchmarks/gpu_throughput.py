@@ -10,7 +10,8 @@ and a CPU-only session can execute),
    (``stability.discrete_u2``), from independent replicas (standard error over them);
 3. **throughput** of pABP and ABP (kernel route) at N = 16384, 65536, 262144, 1048576 against
    OpenMM's own ``BrownianIntegrator`` (T = 0, same repulsion, platform default precision) on
-   the same device and against the CPU fused route (all cores of the same machine), medians of
+   the same device and against the CPU numba route (the CPU default; all cores of the
+   same machine), medians of
    interleaved repeats.
 
 Writes ``OUT/gpu_check.md`` and ``OUT/gpu_check.json``; ``--record OUT/gpu_check.json`` copies
@@ -157,7 +158,7 @@ def throughput(platform: str, sizes: tuple, precisions: tuple, min_time: float,
         for model in ("pabp", "abp"):
             row = {"N": side * side, "model": model}
             f = 0.05 if model == "pabp" else 0.1
-            cpu = openactive.Simulation(_scene(model, side, "CPU", None, f=f, route="fused",
+            cpu = openactive.Simulation(_scene(model, side, "CPU", None, f=f, route="numba",
                                                seed=1))
             rates = {}
             sims = {p: openactive.Simulation(_scene(model, side, platform, p, f=f, seed=1))
@@ -166,7 +167,7 @@ def throughput(platform: str, sizes: tuple, precisions: tuple, min_time: float,
                 if platform != "CPU" else baseline_context(cpu, 2, "CPU")
             steppers = {f"ours {p or 'default'}": _stepper(s) for p, s in sims.items()}
             steppers["OpenMM BrownianIntegrator"] = base.step
-            steppers["CPU fused"] = _stepper(cpu)
+            steppers["CPU numba"] = _stepper(cpu)
             for step in steppers.values():  # warm up (JIT, kernels, neighbour lists)
                 step(2)
             samples = {name: [] for name in steppers}
@@ -202,19 +203,19 @@ def markdown(data: dict) -> str:
               f"(predicted = `theory.disk_u2` x the exact O(f^2) dt error = "
               f"{u['predicted']:.4e}) -> {'ok' if u['ok'] else 'FAILED'}.", "",
               "Throughput [particle-steps/s], median of interleaved repeats; ratios against "
-              "OpenMM's BrownianIntegrator on the same device and against the CPU fused "
+              "OpenMM's BrownianIntegrator on the same device and against the CPU numba "
               "route (all cores):", ""]
     names = list(data["throughput"][0]["rates"]) if data["throughput"] else []
     ours = [n for n in names if n.startswith("ours")]
     lines += ["| N | model | " + " | ".join(names) + " | " +
-              " | ".join(f"{o} / Brownian | {o} / CPU fused" for o in ours) + " |",
+              " | ".join(f"{o} / Brownian | {o} / CPU numba" for o in ours) + " |",
               "|---:|---|" + "---:|" * (len(names) + 2 * len(ours))]
     for r in data["throughput"]:
         rt = r["rates"]
         lines.append(f"| {r['N']} | {r['model']} | " + " | ".join(f"{rt[n]:.3e}" for n in names)
                      + " | " + " | ".join(
                          f"{rt[o] / rt['OpenMM BrownianIntegrator']:.2f} | "
-                         f"{rt[o] / rt['CPU fused']:.1f}" for o in ours) + " |")
+                         f"{rt[o] / rt['CPU numba']:.1f}" for o in ours) + " |")
     lines += ["", "Targets (issue 13 §6): pABP at N = 262144 >= 30x LAMMPS on 2 CPU cores "
               "(LAMMPS ABP measured at ~9.0e6 particle-steps/s on the 2-core machine, so "
               ">= 2.7e8) and >= 0.5x OpenMM's own BrownianIntegrator on the GPU."]

@@ -16,10 +16,10 @@ import numpy as np
 import openmm
 
 from openactive import threads
-from openactive.crystal import lattice_spacing
 from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.particles import forces
+from openactive.particles._disk_engine import DiskEngineBase
 from openactive.particles.initial import finite_array, initial_configuration
 from openactive.particles.numba_engine import NumbaDiskEngine
 from openactive.particles.system import build, disk_model
@@ -40,7 +40,7 @@ def choose_route(scene: Scene) -> str:
     return "numba" if scene.platform == "CPU" and scene.precision is None else "fused"
 
 
-class ParticleEngine:
+class ParticleEngine(DiskEngineBase):
     """OpenMM Context, System and integrator of an ``abp`` / ``pabp`` scene.
 
     Args:
@@ -143,32 +143,9 @@ class ParticleEngine:
                      box=(float(self.box[0]), float(self.box[1])), time=self.time,
                      step_count=self.step_count)
 
-    def set_state(self, *, positions: np.ndarray | None = None,
-                  angles: np.ndarray | None = None,
-                  vertices: np.ndarray | None = None) -> None:
-        """Set positions [length] and/or angles [rad]; disks have no vertices."""
-        if vertices is not None:
-            raise SimulationError(f"model {self.scene.model!r} has no vertices; set positions "
-                                  "or angles")
-        if positions is not None:
-            self.set_positions(positions)
-        if angles is not None:
-            self.set_angles(angles)
-
-    def forces(self) -> dict[str, np.ndarray]:
-        """``{"interaction": (N, 2) -dU/dr, "active": (N, 2) lambda}`` [energy/length]."""
-        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
-
-    def check(self) -> None:
-        """Disks have no state beyond positions, which ``Simulation`` checks."""
-
     @property
     def step_count(self) -> int:
         return int(self.context.getStepCount())
-
-    @property
-    def time(self) -> float:
-        return float(self.step_count * self.scene.dt)
 
     def _xyz(self) -> np.ndarray:
         return strip(self.context.getState(getPositions=True).getPositions(asNumpy=True))
@@ -182,11 +159,6 @@ class ParticleEngine:
         if self.route == "fused":
             return self._xyz()[:, 2].copy()
         return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
-
-    def reference(self) -> np.ndarray:
-        """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed disordered
-        start)."""
-        return self._reference.copy()
 
     def set_positions(self, positions: np.ndarray) -> None:
         """Set ``(N, 2)`` positions [length] (z = 0)."""
@@ -286,10 +258,8 @@ class ParticleEngine:
         self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
 
     def metadata(self) -> dict:
-        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dprime,
-                "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
-                "openmm_version": openmm.__version__, "platform": self.platform_name,
-                "precision": self._precision()}
+        return {**self._metadata(self.route), "openmm_version": openmm.__version__,
+                "platform": self.platform_name, "precision": self._precision()}
 
     def _precision(self) -> str:
         name = self.platform_name

@@ -27,10 +27,10 @@ import math
 import numpy as np
 
 from integrators import numba_overdamped as kernels
-from openactive.crystal import lattice_spacing
 from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.particles import forces
+from openactive.particles._disk_engine import DiskEngineBase
 from openactive.particles._neighbours import VerletList
 from openactive.particles.initial import finite_array, initial_configuration
 from openactive.particles.system import disk_model
@@ -41,7 +41,7 @@ CHECKPOINT_KEYS = ("numba_positions", "numba_angles", "numba_directions", "numba
                    "numba_rng", "reference")
 
 
-class NumbaDiskEngine:
+class NumbaDiskEngine(DiskEngineBase):
     """An ``abp`` / ``pabp`` scene on the ``numba`` route (the engine contract).
 
     Args:
@@ -127,10 +127,6 @@ class NumbaDiskEngine:
     def step_count(self) -> int:
         return self._step
 
-    @property
-    def time(self) -> float:
-        return float(self._step * self.scene.dt)
-
     def state(self) -> Frame:
         """The current :class:`~openactive.Frame`: unwrapped positions and angles."""
         return Frame(positions=self.positions(), angles=self.angles(), vertices=None,
@@ -144,39 +140,19 @@ class NumbaDiskEngine:
         """``(N,)`` orientations theta_mu [rad] (not folded into [0, 2 pi))."""
         return self._theta.copy()
 
-    def set_state(self, *, positions: np.ndarray | None = None,
-                  angles: np.ndarray | None = None,
-                  vertices: np.ndarray | None = None) -> None:
-        """Set positions [length] and/or angles [rad]; disks have no vertices."""
-        if vertices is not None:
-            raise SimulationError(f"model {self.scene.model!r} has no vertices; set positions "
-                                  "or angles")
-        if positions is not None:
-            positions = finite_array("positions", positions, (self.n, 2))
-            self._x[:] = positions[:, 0]
-            self._y[:] = positions[:, 1]
-            self._xw[:] = kernels.wrap(self._x, self.box[0])
-            self._yw[:] = kernels.wrap(self._y, self.box[1])
-        if angles is not None:
-            self._theta[:] = finite_array("angles", angles, (self.n,))
-            np.cos(self._theta, out=self._cos)
-            np.sin(self._theta, out=self._sin)
-
     def set_positions(self, positions: np.ndarray) -> None:
         """Set ``(N, 2)`` positions [length]."""
-        self.set_state(positions=positions)
+        positions = finite_array("positions", positions, (self.n, 2))
+        self._x[:] = positions[:, 0]
+        self._y[:] = positions[:, 1]
+        self._xw[:] = kernels.wrap(self._x, self.box[0])
+        self._yw[:] = kernels.wrap(self._y, self.box[1])
 
     def set_angles(self, angles: np.ndarray) -> None:
-        """Set ``(N,)`` orientations [rad]."""
-        self.set_state(angles=angles)
-
-    def reference(self) -> np.ndarray:
-        """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed start)."""
-        return self._reference.copy()
-
-    def forces(self) -> dict[str, np.ndarray]:
-        """``{"interaction": (N, 2) -dU/dr, "active": (N, 2) lambda}`` [energy/length]."""
-        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
+        """Set ``(N,)`` orientations [rad] (and u(theta) exactly)."""
+        self._theta[:] = finite_array("angles", angles, (self.n,))
+        np.cos(self._theta, out=self._cos)
+        np.sin(self._theta, out=self._sin)
 
     def interaction_forces(self) -> np.ndarray:
         return self._twin.evaluate(self.positions(), self._theta, active=False)[1][:, :2]
@@ -187,9 +163,6 @@ class NumbaDiskEngine:
     def energy(self) -> float:
         """Repulsion energy U [energy]."""
         return float(self._twin.evaluate(self.positions(), self._theta, active=False)[0])
-
-    def check(self) -> None:
-        """Disks have no state beyond positions, which ``Simulation`` checks."""
 
     # ---------------------------------------------------------------------------- state
     def checkpoint(self) -> dict[str, np.ndarray]:
@@ -232,7 +205,6 @@ class NumbaDiskEngine:
         self._reference = np.asarray(state["reference"], dtype=np.float64).copy()
 
     def metadata(self) -> dict:
-        return {"route": self.route, "applied_f": self.model.f, "Dprime": self.model.Dprime,
-                "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D),
-                "platform": "Numba (no OpenMM)", "precision": "double (float64 Numba kernels)",
+        return {**self._metadata(self.route), "platform": "Numba (no OpenMM)",
+                "precision": "double (float64 Numba kernels)",
                 "noise": "numpy PCG64, one standard normal per disk per step"}

@@ -1,0 +1,55 @@
+"""What the two disk engines share (private): :class:`DiskEngineBase`, the engine-contract
+methods that do not depend on where the state lives (an OpenMM Context, or the numba route's
+arrays)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from openactive.crystal import lattice_spacing
+from openactive.errors import SimulationError
+from openactive.particles.system import DiskModel
+from openactive.scene import Scene
+
+
+class DiskEngineBase:
+    """Base of ``ParticleEngine`` and ``NumbaDiskEngine``; subclasses provide
+    ``set_positions``, ``set_angles``, ``interaction_forces``, ``active_forces`` and
+    ``step_count``, and set ``scene``, ``model`` and ``_reference``."""
+
+    scene: Scene
+    model: DiskModel
+    _reference: np.ndarray
+
+    @property
+    def time(self) -> float:
+        return float(self.step_count * self.scene.dt)
+
+    def set_state(self, *, positions: np.ndarray | None = None,
+                  angles: np.ndarray | None = None,
+                  vertices: np.ndarray | None = None) -> None:
+        """Set positions [length] and/or angles [rad]; disks have no vertices."""
+        if vertices is not None:
+            raise SimulationError(f"model {self.scene.model!r} has no vertices; set positions "
+                                  "or angles")
+        if positions is not None:
+            self.set_positions(positions)
+        if angles is not None:
+            self.set_angles(angles)
+
+    def reference(self) -> np.ndarray:
+        """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed disordered
+        start)."""
+        return self._reference.copy()
+
+    def forces(self) -> dict[str, np.ndarray]:
+        """``{"interaction": (N, 2) -dU/dr, "active": (N, 2) lambda}`` [energy/length]."""
+        return {"interaction": self.interaction_forces(), "active": self.active_forces()}
+
+    def check(self) -> None:
+        """Disks have no state beyond positions, which ``Simulation`` checks."""
+
+    def _metadata(self, route: str) -> dict:
+        """The metadata both routes report."""
+        return {"route": route, "applied_f": self.model.f, "Dprime": self.model.Dprime,
+                "lattice_spacing": lattice_spacing(self.scene.phi, self.scene.D)}
