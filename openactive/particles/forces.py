@@ -319,15 +319,15 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
 def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dprime, rc, gx,
                    gy):  # pragma: no cover
     """G_i = -dU/dr_i + lambda_i of every disk from its Verlet row (the ``numba`` route): the
-    formula of :func:`_pair` with its constants hoisted, and no energy.
+    formula of :func:`_pair`, without its energy and without branches on r.
 
-    Wrapped positions ``x, y`` in [0, L], ``cth, sth`` = u(theta). Rows are sorted by index,
-    pairs at r >= rc are skipped and dx is the minimum image, so each disk sums the same
-    pairs in the same (index) order whenever the list was built: the result depends on the
-    positions alone, with any number of threads. Writes ``gx, gy``."""
-    rc2 = rc * rc
-    D2 = D * D
-    Dp2 = Dprime * Dprime if f != 0.0 else -1.0
+    Wrapped positions ``x, y`` in [0, L], ``cth, sth`` = u(theta). Every list entry is summed,
+    with the weights 2 c k max(D - r, 0) / r and f max(1 - r/D', 0), which are exactly 0 beyond
+    D and D': the same sums as skipping those pairs, but with no unpredictable branch (pABP's
+    rows mix pairs inside and outside D, D' and rc; measured 2x faster). Rows are sorted by
+    index and dx is the minimum image, so each disk sums the same pairs in the same (index)
+    order whenever the list was built: the result depends on the positions alone, with any
+    number of threads. ``rc`` is unused (the list's cutoff). Writes ``gx, gy``."""
     iDp = 1.0 / Dprime
     kk = 2.0 * c * k
     iLx = 1.0 / Lx
@@ -345,17 +345,14 @@ def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dpri
             dy = y[j] - yi
             dx -= Lx * np.rint(dx * iLx)
             dy -= Ly * np.rint(dy * iLy)
-            r2 = dx * dx + dy * dy
-            if r2 < rc2:
-                r = math.sqrt(r2)
-                if r2 < D2:  # -dU/dr_i = -2 c k (D - r) d / r
-                    g = kk * (D - r) / r
-                    ax -= g * dx
-                    ay -= g * dy
-                if r2 < Dp2:  # f beta(r) (u_i - u_j)
-                    b = f * (1.0 - r * iDp)
-                    ax += b * (ci - cth[j])
-                    ay += b * (si - sth[j])
+            r = math.sqrt(dx * dx + dy * dy)
+            g = kk * max(D - r, 0.0) / r  # -dU/dr_i = -2 c k (D - r) d / r
+            ax -= g * dx
+            ay -= g * dy
+            if f != 0.0:  # loop-invariant: compiled out of ABP's loop
+                b = f * max(1.0 - r * iDp, 0.0)  # f beta(r) (u_i - u_j)
+                ax += b * (ci - cth[j])
+                ay += b * (si - sth[j])
         gx[i] = ax + f_self * ci
         gy[i] = ay + f_self * si
 
