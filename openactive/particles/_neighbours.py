@@ -7,7 +7,9 @@ most ``skin``, so every pair closer than ``r_c`` is in the list. :meth:`VerletLi
 checks that on every call and rebuilds when it fails. Displacements are measured with the
 minimum image, so positions may be wrapped differently from call to call.
 
-Building uses cells of side >= ``r_list`` (at least 3 per side), or all pairs in small boxes.
+Building uses cells of side >= ``r_list`` (at least 3 per side), or all pairs in small boxes:
+one scan of each disk's 9 cells (positions copied into cell order, so the candidates are
+contiguous) into fixed-width rows, sorted, then compacted into the CSR list.
 """
 
 from __future__ import annotations
@@ -16,60 +18,72 @@ import numba
 import numpy as np
 
 
-def _count_body(x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, count):  # pragma: no cover
-    """Number of neighbours of each disk within sqrt(rl2) (minimum image)."""
+def _scan_body(x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, rows,
+               count):  # pragma: no cover
+    """One scan of the candidates of every disk: its neighbours within sqrt(rl2) (minimum
+    image) into ``rows[i, :count[i]]``, sorted by index; ``count[i]`` is the true number even
+    where it exceeds the width of ``rows`` (the caller then widens and scans again).
+
+    The candidates are read from ``xs, ys`` = the positions in cell order (``members``), so the
+    9 cells around a disk are 9 contiguous runs; the minimum image is one compare per axis
+    (|dx| <= L for wrapped positions)."""
     n = x.shape[0]
+    width = rows.shape[1]
+    hx = 0.5 * Lx
+    hy = 0.5 * Ly
+    sx = ncx / Lx
+    sy = ncy / Ly
     for i in numba.prange(n):
         m = 0
+        xi = x[i]
+        yi = y[i]
         if small:
             for j in range(n):
-                if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
+                if j != i and _dist2(x[j] - xi, y[j] - yi, Lx, Ly) < rl2:
+                    if m < width:
+                        rows[i, m] = j
                     m += 1
         else:
-            cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
-            cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
+            cx = min(int(xi * sx), ncx - 1)
+            cy = min(int(yi * sy), ncy - 1)
             for oy in range(-1, 2):
                 ny = (cy + oy) % ncy
                 for ox in range(-1, 2):
                     other = ny * ncx + (cx + ox) % ncx
                     for b in range(cell_start[other], cell_start[other + 1]):
-                        j = members[b]
-                        if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
-                            m += 1
+                        dx = xs[b] - xi
+                        dy = ys[b] - yi
+                        if dx > hx:
+                            dx -= Lx
+                        elif dx < -hx:
+                            dx += Lx
+                        if dy > hy:
+                            dy -= Ly
+                        elif dy < -hy:
+                            dy += Ly
+                        if dx * dx + dy * dy < rl2:
+                            j = members[b]
+                            if j != i:
+                                if m < width:
+                                    rows[i, m] = j
+                                m += 1
         count[i] = m
+        if m <= width:  # insertion sort of the (short) row
+            for a in range(1, m):
+                v = rows[i, a]
+                q = a - 1
+                while q >= 0 and rows[i, q] > v:
+                    rows[i, q + 1] = rows[i, q]
+                    q -= 1
+                rows[i, q + 1] = v
 
 
-def _fill_body(x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, start,
-               neighbours):  # pragma: no cover
-    """Write each disk's neighbours into its row and sort the row by index."""
-    n = x.shape[0]
-    for i in numba.prange(n):
-        p = start[i]
-        if small:
-            for j in range(n):
-                if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
-                    neighbours[p] = j
-                    p += 1
-        else:
-            cx = min(int(x[i] * (ncx / Lx)), ncx - 1)
-            cy = min(int(y[i] * (ncy / Ly)), ncy - 1)
-            for oy in range(-1, 2):
-                ny = (cy + oy) % ncy
-                for ox in range(-1, 2):
-                    other = ny * ncx + (cx + ox) % ncx
-                    for b in range(cell_start[other], cell_start[other + 1]):
-                        j = members[b]
-                        if j != i and _dist2(x[j] - x[i], y[j] - y[i], Lx, Ly) < rl2:
-                            neighbours[p] = j
-                            p += 1
-        # insertion sort of the (short) row
-        for a in range(start[i] + 1, start[i + 1]):
-            v = neighbours[a]
-            b = a - 1
-            while b >= start[i] and neighbours[b] > v:
-                neighbours[b + 1] = neighbours[b]
-                b -= 1
-            neighbours[b + 1] = v
+def _compact_body(rows, start, neighbours):  # pragma: no cover - numba
+    """Copy the sorted rows into the CSR list (``start`` = their cumulative lengths)."""
+    for i in numba.prange(rows.shape[0]):
+        a = start[i]
+        for m in range(start[i + 1] - a):
+            neighbours[a + m] = rows[i, m]
 
 
 def _moved_body(x, y, x0, y0, Lx, Ly, limit2):  # pragma: no cover
@@ -95,8 +109,16 @@ def mark_dirty(changed, start, neighbours, dirty):  # pragma: no cover - numba
 
 @numba.njit(cache=True, inline="always")
 def _dist2(dx, dy, Lx, Ly):  # pragma: no cover - numba
-    dx -= Lx * np.rint(dx / Lx)
-    dy -= Ly * np.rint(dy / Ly)
+    """Squared minimum-image distance of a separation of two wrapped positions (|dx| <= Lx,
+    |dy| <= Ly): the same image as ``rint`` for every pair closer than half the box."""
+    if dx > 0.5 * Lx:
+        dx -= Lx
+    elif dx < -0.5 * Lx:
+        dx += Lx
+    if dy > 0.5 * Ly:
+        dy -= Ly
+    elif dy < -0.5 * Ly:
+        dy += Ly
     return dx * dx + dy * dy
 
 
@@ -122,7 +144,7 @@ def _cell_members(x, y, Lx, Ly, ncx, ncy):  # pragma: no cover - numba
 
 
 _kernels = {}
-for _name, _body in (("count", _count_body), ("fill", _fill_body), ("moved", _moved_body)):
+for _name, _body in (("scan", _scan_body), ("compact", _compact_body), ("moved", _moved_body)):
     _kernels[_name, False] = numba.njit(cache=True)(_body)
     _kernels[_name, True] = numba.njit(parallel=True)(_body)  # not cached: see forces.py
 
@@ -167,6 +189,10 @@ class VerletList:
         self.y0 = np.empty(self.n)
         self.start = np.zeros(self.n + 1, dtype=np.int64)
         self.neighbours = np.empty(0, dtype=np.int64)
+        # fixed-width rows of one scan: twice the mean count of a uniform fluid at phi <= 1
+        # (D = 2) plus a margin; widened when a build finds a fuller row
+        expected = np.pi * self.r_list ** 2 * self.n / (self.box[0] * self.box[1])
+        self._rows = np.empty((self.n, min(self.n, int(2 * expected) + 8)), dtype=np.int32)
         self._grow(0)
         self.order_length = np.zeros(self.n, dtype=np.int64)
         self.cell = np.full(self.n, -1, dtype=np.int64)
@@ -199,16 +225,21 @@ class VerletList:
         rl2 = self.r_list * self.r_list
         ncx, ncy = (1, 1) if self.small else (self.ncx, self.ncy)
         cell_start, members = _cell_members(x, y, Lx, Ly, ncx, ncy)
+        xs, ys = x[members], y[members]
         count = np.empty(self.n, dtype=np.int64)
-        _kernels["count", self.parallel](x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members,
-                                         self.small, count)
+        while True:
+            _kernels["scan", self.parallel](x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start,
+                                            members, self.small, self._rows, count)
+            widest = int(count.max()) if self.n else 0
+            if widest <= self._rows.shape[1]:
+                break
+            self._rows = np.empty((self.n, widest + 8), dtype=np.int32)  # rare: scan again
         self.start[0] = 0
         np.cumsum(count, out=self.start[1:])
         total = int(self.start[-1])
         if self.neighbours.shape[0] < total:  # grow with room, so rebuilds rarely allocate
             self._grow(int(total * 1.25) + 16)
-        _kernels["fill", self.parallel](x, y, Lx, Ly, rl2, ncx, ncy, cell_start, members,
-                                        self.small, self.start, self.neighbours)
+        _kernels["compact", self.parallel](self._rows, self.start, self.neighbours)
         self.x0[:] = x
         self.y0[:] = y
         self.builds += 1
