@@ -86,6 +86,8 @@ def q_shells(resp) -> dict[str, np.ndarray]:
 
 def scene(model: str, n: int, f: float, tau: float, dt: float, scheme: str, seed: int,
           every: int, **extra) -> openactive.Scene:
+    if model in ("abp", "pabp"):
+        extra.setdefault("route", "fused")  # the measured points are the fused route's
     return openactive.Scene(model=model, n_x=n, n_y=n, f=f, tau=tau, dt=dt, integrator=scheme,
                             seed=seed, threads=1, output_every=every,
                             checkpoint_every=every * 1000, **extra)
@@ -189,8 +191,8 @@ def route_costs(quick: bool, repeats: int = 5) -> list[dict]:
     settings = []
     for model in ("pabp", "abp"):
         cfg = SETTINGS[model]
-        for route, platform in (("fused", "CPU"), ("kernel", "CPU"), ("fused", "Reference"),
-                                ("kernel", "Reference")):
+        for route, platform in (("numba", "CPU"), ("fused", "CPU"), ("kernel", "CPU"),
+                                ("fused", "Reference"), ("kernel", "Reference")):
             for scheme in stability.SCHEMES:
                 sc = scene(model, cfg["n"], cfg["f"], cfg["tau"], 0.1, scheme, 1, 10,
                            route=route, platform=platform)
@@ -334,8 +336,9 @@ def cost_of(data: dict, model: str, scheme: str, route: str = "fused",
         if (r["model"], r["scheme"], r["route"], r["platform"]) == (model, scheme, route,
                                                                     platform):
             return r["s_per_step"] / r["N"]
+    for r in data["costs"]:  # the vertex engine has one route, labelled numba
         if r["model"] == model and r["scheme"] == scheme and route == "fused" and \
-                r["route"] == "numba":
+                r["route"] == "numba" and model in ("jtvm", "spvm"):
             return r["s_per_step"] / r["N"]
     raise KeyError((model, scheme, route, platform))
 
