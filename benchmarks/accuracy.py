@@ -141,7 +141,8 @@ def measure_model(model: str, cfg: dict, quick: bool) -> dict:
         reps = [run_replica(scene(model, n, f, tau, dt, scheme, seed, every), burn, T)
                 for seed in range(1, R + 1)]
         rel = np.array([r["u2"] / exact_u2 - 1 for r in reps])
-        point = {"scheme": scheme, "dt": dt, "route": "fused", "platform": "CPU",
+        point = {"scheme": scheme, "dt": dt, "platform": "CPU",
+                 "route": "fused" if model in ("abp", "pabp") else "numba",
                  "err": float(rel.mean()), "sigma": float(rel.std(ddof=1) / math.sqrt(R)),
                  "pred": stability.discrete_u2(resp, dt, scheme) / exact_u2 - 1,
                  "cost": float(np.median([r["cost"] for r in reps])),
@@ -201,7 +202,7 @@ def route_costs(quick: bool, repeats: int = 5) -> list[dict]:
                 n_steps = steps if platform == "CPU" else steps // 5
                 settings.append(({"model": model, "route": route, "platform": platform,
                                   "precision": "double" if platform == "Reference"
-                                  or route == "fused" else "mixed", "scheme": scheme,
+                                  or route in ("fused", "numba") else "mixed", "scheme": scheme,
                                   "N": sc.n}, sc, n_steps))
     for model in ("jtvm", "spvm"):
         cfg = SETTINGS[model]
