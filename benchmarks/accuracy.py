@@ -375,7 +375,10 @@ def report(data: dict) -> None:
         "(`stability.discrete_u2`); cost = seconds on one idle core per (N x unit simulated "
         "time) of the stepping alone (timed separately, below; the measured runs also pay for "
         "sampling). "
-        "q_min = the smallest-|q| shell, q_mid = the shell nearest |q| = pi/a.",
+        "q_min = the smallest-|q| shell, q_mid = the shell nearest |q| = pi/a. The disks' "
+        "points were measured on the fused route; the numba route (the CPU default) runs the "
+        "same schemes in the same float64 arithmetic, so its errors are these, at the cost "
+        "in the route table below.",
         "",
         "| model | N | f | scheme | route | dt | cost [s/(N t)] | <u^2> error | predicted | "
         "q_min error | predicted | q_mid error | predicted |",
@@ -383,9 +386,10 @@ def report(data: dict) -> None:
     ]
     for model, m in data["models"].items():
         for pt in m["points"]:
-            cost = cost_of(data, model, pt["scheme"]) / pt["dt"]
+            route = pt.get("route", "fused")
+            cost = cost_of(data, model, pt["scheme"], route) / pt["dt"]
             lines.append(
-                f"| {model} | {m['n']} | {m['f']:g} | {pt['scheme']} | fused | {pt['dt']:g} | "
+                f"| {model} | {m['n']} | {m['f']:g} | {pt['scheme']} | {route} | {pt['dt']:g} | "
                 f"{cost:.2e} | {100 * pt['err']:+.2f} +- {100 * pt['sigma']:.2f} % | "
                 f"{100 * pt['pred']:+.3f} % | {100 * pt['err_q_min']:+.1f} +- "
                 f"{100 * pt['sigma_q_min']:.1f} % | {100 * pt['pred_q_min']:+.3f} % | "
