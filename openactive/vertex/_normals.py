@@ -15,8 +15,11 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-_NOISE_BLOCK = 1 << 16
-"""Normals drawn per block (512 KiB: the block being read stays in cache)."""
+_NOISE_BLOCK = 1 << 21
+"""Normals drawn per block at most (16 MiB). Large enough for several steps per block at every
+N (42 at jtVM's N = 16384, 10 at 65536): each call of the kernel ends with a geometry pass that
+the next call repeats, so one step per block (what 512 KiB gave from N ~ 11000 up) costs a
+third more per step (measured at N = 16384)."""
 
 _MIN_BLOCKS = 4
 """A call is cut into at least this many blocks, so that drawing the normals overlaps with the
