@@ -97,3 +97,20 @@ def test_bad_skin_and_too_small_box_are_refused():
         VerletList(10, (20.0, 20.0), 2.0, 0.0)
     with pytest.raises(ValueError, match="list radius"):
         VerletList(10, (6.0, 20.0), 3.0, 0.5)
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_a_row_fuller_than_the_scan_width_widens_and_rescans(parallel):
+    """Rows are scanned into a fixed width (twice a uniform fluid's count); a cluster far
+    denser than that (a quarter of the disks in one small patch) must still give the exact,
+    index-sorted list."""
+    pos, box, rng = crystal(12, 12, noise=0.1)
+    pos[:36] = box / 2 + rng.uniform(-1.0, 1.0, (36, 2))
+    nl = VerletList(len(pos), tuple(box), 2.0, 0.4, parallel=parallel)
+    width = nl._rows.shape[1]
+    nl.build(*wrapped(pos, box))
+    assert np.diff(nl.start).max() > width and nl._rows.shape[1] > width
+    assert listed(nl) == pairs_within(pos, box, nl.r_list)
+    for i in range(nl.n):
+        row = nl.neighbours[nl.start[i]:nl.start[i + 1]]
+        assert np.all(np.diff(row) > 0)
