@@ -51,8 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
-from integrators import numba_overdamped  # noqa: E402
-from openactive.particles import _neighbours, forces  # noqa: E402
+from openactive.particles import _neighbours, forces, numba_engine  # noqa: E402
 from openactive.particles.system import build  # noqa: E402
 from openactive.units import strip  # noqa: E402
 
@@ -222,9 +221,9 @@ def profile_numba(n_side: int, model: str, threads: int, repeats: int) -> dict:
         "pairs": lambda: [forces.row_pass[p](x, y, c, sn, nl.start, nl.neighbours, Lx, Ly, m.D,
                                              m.k, m.pair_energy, e._f_pair, e._f_self,
                                              m.Dprime, e._rc, gx, gy) for _ in range(steps)],
-        "drift": lambda: [numba_overdamped.drift[p](e._x, e._y, gx, gy, 0.0, xo, yo, Lx, Ly,
+        "drift": lambda: [numba_engine.DRIFT[p](e._x, e._y, gx, gy, 0.0, xo, yo, Lx, Ly,
                                                     x, y) for _ in range(steps)],
-        "rotate": lambda: [numba_overdamped.rotate[p](th, e._noise, 0.0, c, sn)
+        "rotate": lambda: [numba_engine.ROTATE[p](th, e._noise, 0.0, c, sn)
                            for _ in range(steps)],
     }
     for fn in parts.values():

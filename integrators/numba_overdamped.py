@@ -13,7 +13,8 @@ standard normal per disk per step, drawn in order by a NumPy ``Generator``, so a
 does not depend on the number of threads or on how a run is cut into chunks). Each kernel
 also refreshes what the next force pass reads: the positions wrapped into the box and
 cos/sin theta. Every loop is elementwise (``prange``), so the results are bit-identical on
-any number of threads.
+any number of threads. The bodies are plain functions: the engine compiles each serial and
+threaded (``openactive.jit.serial_and_threaded``).
 """
 
 from __future__ import annotations
@@ -23,10 +24,10 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["drift", "drift2", "rotate"]
+__all__ = ["drift_body", "drift2_body", "rotate_body", "wrap"]
 
 
-def _drift_body(xb, yb, gx, gy, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover - numba
+def drift_body(xb, yb, gx, gy, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover - numba
     """(xo, yo) = (xb, yb) + h (gx, gy), and its wrap into [0, L) in (xw, yw)."""
     for i in numba.prange(xb.shape[0]):
         xi = xb[i] + h * gx[i]
@@ -37,7 +38,7 @@ def _drift_body(xb, yb, gx, gy, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover 
         yw[i] = yi - Ly * math.floor(yi / Ly)
 
 
-def _drift2_body(xb, yb, gx, gy, g2x, g2y, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover
+def drift2_body(xb, yb, gx, gy, g2x, g2y, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover
     """(xo, yo) = (xb, yb) + h [(gx, gy) + (g2x, g2y)] (Heun's corrector with h = dt/(2 zeta)),
     and its wrap into [0, L) in (xw, yw)."""
     for i in numba.prange(xb.shape[0]):
@@ -66,7 +67,7 @@ def _cos_sin_small(d):  # pragma: no cover - numba
     return c, s
 
 
-def _rotate_body(theta, noise, s, cth, sth):  # pragma: no cover - numba
+def rotate_body(theta, noise, s, cth, sth):  # pragma: no cover - numba
     """theta += delta = s * noise, and (cth, sth) rotated by delta:
     u(theta + delta) = R(delta) u(theta), with cos/sin delta from a series (delta is small).
 
@@ -81,15 +82,6 @@ def _rotate_body(theta, noise, s, cth, sth):  # pragma: no cover - numba
         sn = sth[i]
         cth[i] = c * cd - sn * sd
         sth[i] = sn * cd + c * sd
-
-
-# Parallel compilations are not cached (loaded from Numba's cache they ran on one thread here;
-# see openactive/particles/forces.py).
-drift = {False: numba.njit(cache=True)(_drift_body), True: numba.njit(parallel=True)(_drift_body)}
-drift2 = {False: numba.njit(cache=True)(_drift2_body),
-          True: numba.njit(parallel=True)(_drift2_body)}
-rotate = {False: numba.njit(cache=True)(_rotate_body),
-          True: numba.njit(parallel=True)(_rotate_body)}
 
 
 def wrap(x: np.ndarray, L: float) -> np.ndarray:

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from openactive.jit import serial_and_threaded
+
 
 def _scan_body(x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, rows,
                count):  # pragma: no cover
@@ -145,8 +147,8 @@ def _cell_members(x, y, Lx, Ly, ncx, ncy):  # pragma: no cover - numba
 
 _kernels = {}
 for _name, _body in (("scan", _scan_body), ("compact", _compact_body), ("moved", _moved_body)):
-    _kernels[_name, False] = numba.njit(cache=True)(_body)
-    _kernels[_name, True] = numba.njit(parallel=True)(_body)  # not cached: see forces.py
+    for _parallel, _kernel in serial_and_threaded(_body).items():
+        _kernels[_name, _parallel] = _kernel
 
 
 class VerletList:

@@ -21,6 +21,7 @@ import numpy as np
 import openmm
 
 from integrators.force_groups import ACTIVE_GROUP, INTERACTION_GROUP
+from openactive.jit import serial_and_threaded
 from openactive.particles import _neighbours
 from openactive.units import strip
 
@@ -363,11 +364,6 @@ SKIN = 0.4
 #: Below this many particles one thread is faster than two (thread start-up dominates, and
 #: OpenMP threads spin badly when the machine is oversubscribed).
 PARALLEL_MIN_N = 8192
-# The parallel compilations are not cached: loaded from Numba's cache they ran on one thread
-# here (measured: no speed-up from 2 threads), compiled afresh they scale.
-_prepare = {False: numba.njit(cache=True)(_prepare_body),
-            True: numba.njit(parallel=True)(_prepare_body)}
-_pass = {False: numba.njit(cache=True)(_pass_body),
-         True: numba.njit(parallel=True)(_pass_body)}
-row_pass = {False: numba.njit(cache=True)(_row_pass_body),
-            True: numba.njit(parallel=True)(_row_pass_body)}
+_prepare = serial_and_threaded(_prepare_body)
+_pass = serial_and_threaded(_pass_body)
+row_pass = serial_and_threaded(_row_pass_body)

@@ -29,12 +29,18 @@ import numpy as np
 from integrators import numba_overdamped as kernels
 from openactive.errors import SimulationError
 from openactive.frame import Frame
+from openactive.jit import serial_and_threaded
 from openactive.particles import forces
 from openactive.particles._disk_engine import DiskEngineBase
 from openactive.particles._neighbours import VerletList
 from openactive.particles.initial import finite_array, initial_configuration
 from openactive.particles.system import disk_model
 from openactive.scene import Scene
+
+#: the update kernels of ``integrators/numba_overdamped.py``, serial and threaded
+DRIFT = serial_and_threaded(kernels.drift_body)
+DRIFT2 = serial_and_threaded(kernels.drift2_body)
+ROTATE = serial_and_threaded(kernels.rotate_body)
 
 #: checkpoint keys of this route (``restore`` tells them from an OpenMM checkpoint)
 CHECKPOINT_KEYS = ("numba_positions", "numba_angles", "numba_directions", "numba_step",
@@ -98,15 +104,15 @@ class NumbaDiskEngine(DiskEngineBase):
             self._rng.standard_normal(self.n, out=self._noise)
             self._force(self._gx, self._gy)
             if m.scheme == "euler":
-                kernels.drift[p](self._x, self._y, self._gx, self._gy, h, self._x, self._y,
+                DRIFT[p](self._x, self._y, self._gx, self._gy, h, self._x, self._y,
                                  Lx, Ly, self._xw, self._yw)
-                kernels.rotate[p](self._theta, self._noise, s, self._cos, self._sin)
+                ROTATE[p](self._theta, self._noise, s, self._cos, self._sin)
             else:
-                kernels.drift[p](self._x, self._y, self._gx, self._gy, h, self._xs,
+                DRIFT[p](self._x, self._y, self._gx, self._gy, h, self._xs,
                                  self._ys, Lx, Ly, self._xw, self._yw)
-                kernels.rotate[p](self._theta, self._noise, s, self._cos, self._sin)
+                ROTATE[p](self._theta, self._noise, s, self._cos, self._sin)
                 self._force(self._g2x, self._g2y)
-                kernels.drift2[p](self._x, self._y, self._gx, self._gy, self._g2x,
+                DRIFT2[p](self._x, self._y, self._gx, self._gy, self._g2x,
                                   self._g2y, 0.5 * h, self._x, self._y, Lx, Ly, self._xw,
                                   self._yw)
             self._step += 1

@@ -8,11 +8,10 @@ number of threads and of which of the two is used.
 
 from __future__ import annotations
 
-import types
-
 import numpy as np
 from numba import njit, prange
 
+from openactive.jit import serial_and_threaded
 from openactive.vertex._checks import ERR_AREA, OK
 from openactive.vertex._forces import vertex_elastic
 from openactive.vertex._geometry import cell_geometry, track_centroid, wrap
@@ -297,19 +296,9 @@ def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_
         status[1] = s + 1
 
 
-def _compile_twice(body):
-    """``(serial, threaded)`` Numba dispatchers of one loop body, each with its own on-disk
-    cache (a copy of the function under another name, so the two never share cache files).
-    Both release the GIL, so the engine can draw the next block's normals meanwhile."""
-    serial = njit(cache=True, nogil=True)(body)
-    twin = types.FunctionType(body.__code__, body.__globals__, body.__name__ + "_threaded",
-                              body.__defaults__, body.__closure__)
-    twin.__qualname__ = body.__qualname__ + "_threaded"
-    twin.__doc__ = body.__doc__
-    return serial, njit(parallel=True, cache=True, nogil=True)(twin)
-
-
-run_steps_serial, run_steps_threaded = _compile_twice(_run_steps_body)
+# both release the GIL, so the engine can draw the next block's normals meanwhile
+_drivers = serial_and_threaded(_run_steps_body, nogil=True)
+run_steps_serial, run_steps_threaded = _drivers[False], _drivers[True]
 """The driver on one thread and on Numba's thread pool; same arguments, bit-identical results."""
 
 
