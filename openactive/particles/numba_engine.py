@@ -7,10 +7,9 @@ schemes of the OpenMM routes and drops that floor: per step, one force pass over
 (``forces.row_pass``), one drift and one rotation kernel (``integrators/numba_overdamped.py``),
 and one NumPy ``Generator`` draw of N standard normals for the angles. The unit vectors
 u(theta) are rotated step by step rather than recomputed (see the rotation kernel). Same
-scene, same initial
-state; the noise is another stream, so trajectories agree with the OpenMM routes in
-distribution, not bit for bit (tests compare both with the direct pair sum and with the exact
-discrete theory).
+scene, same initial state; the noise is another stream, so trajectories agree with the OpenMM
+routes in distribution, not bit for bit (tests compare both with the direct pair sum and with
+the exact discrete theory).
 
 Exactness and reproducibility: every disk sums its pairs in index order (the Verlet rows are
 sorted), every other loop is elementwise and the noise is drawn in order in the main thread,
