@@ -17,6 +17,11 @@ the runs and their analyses, one core each, summed over the parts used) and from
 - ``sq_exponent`` (+ ``_err``, ``_q_range``): the small-q exponent of S(q) (``sq_over_f2``),
   pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05.
 
+- ``beyond_the_study`` (issue 8 §4): the small-q exponent of S(q) of jtVM and SPVM at
+  N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
+  next to the fit-free linear response's exponent over the same shells
+  (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs.
+
 f is in the study's convention (pABP: the applied force is f / 2, SPEC §1).
 """
 
@@ -27,6 +32,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+EXAMPLES = HERE.parent
 RUNS = HERE / "runs"
 OUT = HERE / "summary.json"
 
@@ -117,7 +123,46 @@ def build() -> dict:
                 names.append("sq_exponent_liquid")
             e.use(sq, model, names)
         out[model] = e.done()
+    out["beyond_the_study"] = beyond()
     return out
+
+
+def _slope(fit: dict) -> dict:
+    """An exponent with its error and fit range, as the scripts wrote it."""
+    keys = ("slope", "slope_error", "slope_block_error", "q_range", "n_shells")
+    return {k: fit[k] for k in keys if k in fit}
+
+
+def beyond() -> dict:
+    """Issue 8 §4, from the JSONs its scripts commit: the small-q exponent of S(q) of the
+    vertex models at N = 16384 (``examples/sq_tissue/sq_tissue.json``) and of pABP against
+    its fit-free linear response at larger N and smaller f
+    (``examples/sq_over_f2/small_q_exponent_cases.json``), each with its source."""
+    tissue = json.loads((EXAMPLES / "sq_tissue" / "sq_tissue.json").read_text())
+    cases = json.loads((EXAMPLES / "sq_over_f2" / "small_q_exponent_cases.json").read_text())
+    vertex = {}
+    for model, m in tissue["models"].items():
+        vertex[model] = {
+            "N": m["N"], "f": m["f"], "tau": m["tau"], "dt": m["dt"], "duration": m["duration"],
+            "burn_in": m["burn_in"], "seeds": m["seeds"], "wall_s": m["wall_s"],
+            "conventions": m["conventions"],
+            "sq_exponent": _slope(m["slope_measured"]),
+            "sq_exponent_linear_response": _slope(m["slope_linear_response"]),
+            "S0_over_S_qmin": m["S0_fit"]["S0_over_S_qmin"],
+            "source": "examples/sq_tissue/sq_tissue.json",
+        }
+    pabp = []
+    for c in cases["cases"]:
+        pabp.append({
+            "N": c["N"], "f": c["f"], "applied_f": c["applied_f"], "dt": c["dt"],
+            "duration": c["duration"], "burn_in": c["burn_in"], "seeds": c["seeds"],
+            "wall_s": c["wall_s"], "route": c["route"],
+            "sq_exponent": _slope(c["slope_measured"]),
+            "sq_exponent_linear_response": _slope(c["slope_linear_response"]),
+            "source": f"examples/sq_over_f2/{c['file']}",
+        })
+    return {"vertex_sq_N16384": vertex, "pabp_sq_vs_linear_response": pabp,
+            "convention": "f in the study's convention (pABP applied f = f/2)"}
 
 
 def main() -> None:
