@@ -1,12 +1,16 @@
-"""Issue 8 §4: does pABP's S(q) go as q^2 at the smallest q (SPEC), or as q^4 like the linear
+r"""Issue 8 §4: does pABP's S(q) go as q^2 at the smallest q (SPEC), or as q^4 like the linear
 theory below q ~ 1/xi? Runs the pABP solid (tau = 25) on n x n disks for a few seeds, long
 enough for the slowest mode to relax many times, and compares the measured S(q) shell by shell
 with the fit-free linear response (``theory.DiskLinearResponse``, no fitted constant) on the
-same modes. One case per call, (N, f); every case's JSON goes into the figure.
+same modes. One case per call, (N, f); every case's JSON goes into the figure. Runs go to
+``runs/examples/small_q_exponent/N{N}_f{f}/`` (``-o``); ``--analyse-only`` re-reads them.
 
     python examples/sq_over_f2/small_q_exponent.py                       # N = 4096, f = 0.1
-    python examples/sq_over_f2/small_q_exponent.py --n-side 128 --duration 60000
-    python examples/sq_over_f2/small_q_exponent.py --f 0.05
+    python examples/sq_over_f2/small_q_exponent.py --f 0.07                # and 0.05
+    python examples/sq_over_f2/small_q_exponent.py --n-side 128 --duration 60000 --burn-in 16000 \
+        --blocks 4                                                          # N = 16384
+    python examples/sq_over_f2/small_q_exponent.py --n-side 128 --f 0.05 --seeds 1 \
+        --duration 48000 --burn-in 16000 --blocks 4
     python examples/sq_over_f2/small_q_exponent.py --figure-only
 
 f is in the study's convention (applied f = 0.5 f, SPEC §1). Writes
@@ -153,13 +157,17 @@ def analyse(out: Path, n_side: int, f: float, seeds: list[int], duration: float,
     later = np.concatenate([b[n_blocks - half:, :n] for b in per_seed])
     k = min(SMALLEST, n)
     diff = later.mean(axis=0)[:k] - early.mean(axis=0)[:k]
-    diff_err = np.hypot(block_error(early)[:k], block_error(later)[:k])
+    # the error of each half's mean from the scatter of all the blocks (a half has as few as
+    # 2 blocks, too few to estimate its own; a drift only makes this error larger)
+    spread = blocks[:, :k].std(axis=0, ddof=1)
+    diff_err = spread * np.sqrt(1.0 / len(early) + 1.0 / len(later))
     ts = tau_slow(lr)
     block_length = (duration - burn_in) / n_blocks
     convergence = {
         "tau_slow": ts, "burn_in_over_tau_slow": burn_in / ts,
         "block_length": block_length, "block_over_tau_slow": block_length / ts,
-        "halves": f"first {half} against last {half} blocks of each seed",
+        "halves": f"first {half} against last {half} blocks of each seed; drift in errors of "
+                  "the difference from the scatter of all the blocks",
         "ratio_early": (early.mean(axis=0)[:k] / St[:k]).tolist(),
         "ratio_late": (later.mean(axis=0)[:k] / St[:k]).tolist(),
         "drift_in_errors": (diff / diff_err).tolist(),
@@ -369,6 +377,10 @@ def main(argv: list[str] | None = None) -> None:
                    help="analyse the finished runs in the sweep directory; no run")
     p.add_argument("--no-figure", action="store_true")
     args = p.parse_args(argv)
+    if args.blocks < 2 or len(args.seeds) * (args.blocks // 2) < 2:
+        p.error(f"--blocks {args.blocks} with {len(args.seeds)} seed(s): the errors and the "
+                "convergence check need >= 2 blocks per half-window over all seeds; use "
+                "--blocks 4 with one seed, or >= 2 with several")
     results = Path(args.results)
     results.mkdir(parents=True, exist_ok=True)
     if not args.figure_only:

@@ -117,3 +117,10 @@ def test_analyse_only_reproduces(module, run):
     d = json.loads((again / "small_q_exponent_N256_f0.1.json").read_text())
     for key in ("S", "S_err", "S_linear_response", "slope_measured", "convergence"):
         assert d[key] == c[key], key
+
+
+def test_too_few_blocks_is_refused_before_a_run(module, tmp_path):
+    with pytest.raises(SystemExit):
+        module.main(["--blocks", "2", "--seeds", "1", "-o", str(tmp_path / "sweep"),
+                     "--results", str(tmp_path)])
+    assert not (tmp_path / "sweep").exists()
