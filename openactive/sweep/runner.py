@@ -354,9 +354,10 @@ class Sweep:
                 now = time.monotonic()
                 if now - last_poll > 1.0 or finished:
                     keys = {f.key for f in pending}
-                    try:
-                        running = sum(len(keys.intersection(v))
-                                      for v in client.processing().values())
+                    try:  # a worker holds more tasks than it has threads: count those
+                        slots = client.nthreads()
+                        running = sum(min(len(keys.intersection(v)), slots.get(w, 1))
+                                      for w, v in client.processing().items())
                     except Exception:  # noqa: BLE001 - the display only
                         running = min(len(pending), running)
                     last_poll = now
