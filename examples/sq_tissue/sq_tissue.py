@@ -8,11 +8,15 @@ draws the fit-free linear response of the hexagonal tiling (``theory.VertexLinea
 over it, both stationary and as the exact approach from the perfect tiling (the runs start
 there) averaged over the same measurement window.
 
-    python examples/sq_tissue/sq_tissue.py [--preset paper|small] [-o DIR] [--analyse-only]
+    python examples/sq_tissue/sq_tissue.py [--preset paper|small] [-o DIR] [--f-scan]
+        [--seeds 1,2] [--models jtvm,spvm] [--run-only | --analyse-only] [--figures DIR]
 
-``paper`` (default) is the production run (about an hour on one core); ``small`` is the same
-pipeline on 12 x 12 cells at weak f = 1e-4, inside the tiling's linear range, in about a minute
-(``tests/examples/test_sq_tissue.py``). Writes ``sq_tissue.json`` and ``sq_tissue.png`` into
+``paper`` (default) is the production run (128 x 128 cells, t = 18000: about 25 min per model
+and seed on one core); ``small`` is the same pipeline on 12 x 12 cells at weak f = 2e-5, inside
+the tiling's linear range, in about 40 s (``tests/examples/test_sq_tissue.py``). ``--f-scan``
+adds the small geometry at f = 2e-5 ... 0.02 (where the linear response stops holding).
+Finished runs are skipped and interrupted ones resume from their checkpoints; the analysis
+uses the seeds whose runs exist. Writes ``sq_tissue.json`` and ``sq_tissue.png`` into
 ``--figures`` (default: this directory for ``paper``, ``DIR`` for ``small``).
 """
 
@@ -284,7 +288,9 @@ def s_zero(q: np.ndarray, S: np.ndarray, err: np.ndarray) -> dict:
     cov = np.linalg.inv(X.T @ (X * w[:, None]))
     coef = cov @ (X.T @ (w * S))
     chi2 = float(np.sum(w * (S - X @ coef) ** 2))
+    scale = np.sqrt(max(chi2 / max(q.size - 2, 1), 1.0))  # errors scaled up when chi2/dof > 1
     return {"S0": float(coef[0]), "S0_error": float(np.sqrt(cov[0, 0])),
+            "S0_error_chi2_scaled": float(scale * np.sqrt(cov[0, 0])),
             "A": float(coef[1]), "A_error": float(np.sqrt(cov[1, 1])),
             "S0_over_S_qmin": float(coef[0] / S[0]),
             "chi2_per_dof": chi2 / max(q.size - 2, 1),
@@ -299,11 +305,11 @@ def mean_err(blocks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return blocks.mean(axis=0), blocks.std(axis=0, ddof=1) / np.sqrt(blocks.shape[0])
 
 
-def halves(blocks: np.ndarray) -> dict:
-    """First vs second half of the blocks, per shell: their difference in combined errors."""
-    k = blocks.shape[0] // 2
-    a, ea = mean_err(blocks[:k]) if k >= 2 else (blocks[0], np.zeros(blocks.shape[1]))
-    b, eb = mean_err(blocks[k:])
+def halves(blocks: np.ndarray, early: np.ndarray) -> dict:
+    """First vs second half in time of every seed's blocks (``early`` marks the first), per
+    shell: both means and their difference in combined errors."""
+    a, ea = mean_err(blocks[early])
+    b, eb = mean_err(blocks[~early])
     z = (b - a) / np.sqrt(ea**2 + eb**2 + 1e-300)
     return {"first": a, "second": b, "z": z}
 
@@ -350,6 +356,10 @@ def analyse_model(model: str, p: dict, out: Path) -> dict:
     slopes = [small_q_slope(qS, b, p["shells"])["slope"] for b in S_blocks]
     fit["slope_block_error"] = float(np.std(slopes, ddof=1) / np.sqrt(len(slopes)))
     fit["slope_blocks"] = slopes
+    per_seed = [small_q_slope(qS, m["S"].mean(axis=0), p["shells"])["slope"] for m in per]
+    fit["slope_per_seed"] = per_seed
+    fit["slope_seed_error"] = (float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed)))
+                               if len(per_seed) > 1 else None)
     mids = np.concatenate([[0.5 * (a + b) for a, b in m["block_times"]] for m in per])
     fit["slope_trend_per_1000"] = _trend(mids, np.array(slopes))
     fit_lr = small_q_slope(qS, S_lr, p["shells"])
@@ -357,7 +367,10 @@ def analyse_model(model: str, p: dict, out: Path) -> dict:
     # converged shells: the linear response's approach from the tiling, averaged over the
     # window, within 2 % of the stationary value; and the measured halves of the window agree
     frac_L, frac_T = L_lr_run / L_lr, T_lr_run / T_lr
-    hS, hL, hT = halves(S_blocks), halves(L_blocks), halves(T_blocks)
+    early = np.concatenate([np.arange(len(m["S"])) < len(m["S"]) // 2 for m in per])
+    hS, hL, hT = (halves(b, early) for b in (S_blocks, L_blocks, T_blocks))
+    for half in ("first", "second"):
+        fit[f"slope_{half}_half"] = small_q_slope(qS, hS[half], p["shells"])["slope"]
     # nonlinear stiffening of the shear modes: <|u_T|^2> (set by 1/mu for stress and force
     # noise alike while Gamma_T << nu) over its stationary linear response at the 10 largest-q
     # shells, whose modes relax fastest; the effective 1/Gamma_T is the linear one over it
