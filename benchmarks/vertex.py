@@ -10,9 +10,10 @@ hexagonal topology, no T1 checks: a lower bound on its real cost), checked again
 before timing. Target (issue 13.4): >= 6e6 cell-steps/s at N = 108 and N = 16384 on 2 cores.
 
 The engine draws the next block's normals (NumPy's PCG64, one stream) on a helper thread while
-the kernel runs; the threads of the parallel kernel sleep rather than spin while they wait
-(``OMP_WAIT_POLICY=PASSIVE`` unless set otherwise): on a shared machine spinning OpenMP threads
-make a step 10x slower as soon as another process holds a core.
+the kernel runs. OpenMP's wait policy is whatever the environment exports (libgomp's default,
+a short spin, if none; the table says which): on a shared machine export
+OMP_WAIT_POLICY=PASSIVE, or spinning threads slow a step as soon as another process holds a
+core.
 
 Usage::
 
@@ -27,8 +28,6 @@ import os
 import sys
 import time
 from pathlib import Path
-
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before numba loads its OpenMP layer
 
 import numba  # noqa: E402
 import numpy as np  # noqa: E402

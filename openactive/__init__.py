@@ -2,12 +2,10 @@
 (action–reaction) and particle-wise active forces. The science is in SPEC.md; units in
 ``openactive/units.py``."""
 
-import os
-
-# OpenMP threads that spin while they wait (the default) slow a 2-core machine tenfold when
-# OpenMM's threads or another process hold a core; waiting passively costs microseconds.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
+# OpenMP's wait policy is left at GNU libgomp's default (spin briefly, then sleep): on 2 free
+# cores the threaded kernels ran 1.2-1.9x faster with it than with OMP_WAIT_POLICY=PASSIVE,
+# whose wake-up at each parallel region cost ~60 us here (benchmarks/RESULTS.md). On a machine
+# shared with other jobs, export OMP_WAIT_POLICY=PASSIVE before starting Python.
 from openactive._version import __version__
 from openactive.errors import NotComputedError, SceneError, SimulationError
 from openactive.frame import Frame

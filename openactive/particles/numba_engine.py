@@ -41,6 +41,11 @@ DRIFT = serial_and_threaded(kernels.drift_body)
 DRIFT2 = serial_and_threaded(kernels.drift2_body)
 ROTATE = serial_and_threaded(kernels.rotate_body)
 
+#: From this many disks the numba route uses its threaded kernels (measured on 2 free cores,
+#: ``benchmarks/RESULTS.md``: 1.2x (ABP) and 1.5x (pABP) faster at N = 1024, 1.7-1.9x at 16384;
+#: the fused route keeps ``forces.PARALLEL_MIN_N``, its OpenMM threads share the cores).
+PARALLEL_MIN_N = 1024
+
 #: checkpoint keys of this route (``restore`` tells them from an OpenMM checkpoint)
 CHECKPOINT_KEYS = ("numba_positions", "numba_angles", "numba_directions", "numba_step",
                    "numba_rng", "reference")
@@ -72,7 +77,7 @@ class NumbaDiskEngine(DiskEngineBase):
         self._f_self, self._f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
         self._rc = max(m.D, m.Dprime) if m.model == "pabp" and m.f != 0.0 else m.D
         skin = min(forces.SKIN, 0.5 * min(self.box) - self._rc - 1e-9)
-        self._parallel = self.n >= forces.PARALLEL_MIN_N
+        self._parallel = self.n >= PARALLEL_MIN_N
         self.neighbour_list = VerletList(self.n, self.box, self._rc, skin,
                                          parallel=self._parallel)
         # exact twin for forces() and energy() (independent of the step's pass)

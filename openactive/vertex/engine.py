@@ -41,9 +41,9 @@ study's size, the threaded kernel is 2x slower (its three parallel regions per s
 than the step itself), at N <= 4096 it is no faster, and from about 16384 cells on it gains,
 and only when both cores are free. The serial kernel has the helper thread that draws normals,
 which takes the threaded kernel's place on the second core. Threads pay only when the cores
-are free: with GNU OpenMP's default spinning waits a step can become 10x slower when another
-process holds a core; ``OMP_WAIT_POLICY=PASSIVE`` (set before the first parallel call) avoids
-that.
+are free: on a machine shared with other jobs, GNU OpenMP's spinning waits can make a step
+several times slower; ``OMP_WAIT_POLICY=PASSIVE`` (set before the first parallel call) avoids
+that, at a wake-up cost per parallel region.
 """
 
 
