@@ -32,18 +32,18 @@ from openactive.vertex.parameters import VertexParameters
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.scene import Scene
 
-PARALLEL_MIN_CELLS = 16384
+PARALLEL_MIN_CELLS = {"jtvm": 1728, "spvm": 432}
 """With ``parallel=None`` the threaded kernel is used from this many cells up (and only with
 more than one Numba thread); below, the serial one. Pass ``parallel=`` to override.
 
-Derived from ``benchmarks/vertex.py`` on 2 cores (``benchmarks/RESULTS.md``): at N = 108, the
-study's size, the threaded kernel is 2x slower (its three parallel regions per step cost more
-than the step itself), at N <= 4096 it is no faster, and from about 16384 cells on it gains,
-and only when both cores are free. The serial kernel has the helper thread that draws normals,
-which takes the threaded kernel's place on the second core. Threads pay only when the cores
-are free: on a machine shared with other jobs, GNU OpenMP's spinning waits can make a step
-several times slower; ``OMP_WAIT_POLICY=PASSIVE`` (set before the first parallel call) avoids
-that, at a wake-up cost per parallel region.
+The measured crossovers of ``benchmarks/vertex.py`` on 2 free cores (``benchmarks/RESULTS.md``,
+OpenMP's default wait policy): at N = 108, the study's size, the threaded kernel is 1.4-1.7x
+slower (its parallel regions per step cost more than the step itself); it is faster from 1728
+cells (jtVM) and 432 (SPVM, whose per-vertex cos/sin parallelise well) at every larger N
+measured, up to 1.6x. The serial kernel has the helper thread that draws normals on the second
+core. Threads pay only when the cores are free: on a machine shared with other jobs, GNU
+OpenMP's spinning waits can make a step several times slower; ``OMP_WAIT_POLICY=PASSIVE`` (set
+before the first parallel call) avoids that, at a wake-up cost per parallel region.
 """
 
 
@@ -83,7 +83,7 @@ class VertexEngine:
             (default True, as in the study).
         seed: seed of the random stream, an integer >= 0; default 0.
         parallel: use the threaded kernels; None (default) picks them from
-            :data:`PARALLEL_MIN_CELLS` cells up. Results do not depend on this choice.
+            :data:`PARALLEL_MIN_CELLS` cells up (per model). Results do not depend on this choice.
 
     Raises:
         ValueError: an argument is out of range (the message names it, its value and range).
@@ -121,7 +121,7 @@ class VertexEngine:
         self._mesh = Mesh.hexagonal(p.n_x, p.n_y, p.A0)
         V, N, E = self._mesh.n_vertices, self._mesh.n_cells, self._mesh.n_edges
         if parallel is None:
-            parallel = N >= PARALLEL_MIN_CELLS and numba.get_num_threads() > 1
+            parallel = N >= PARALLEL_MIN_CELLS[p.model] and numba.get_num_threads() > 1
         self._parallel = parallel
 
         ss = np.random.SeedSequence(p.seed)

@@ -123,7 +123,7 @@ def test_argument_errors_name_the_field_and_the_range():
 
 
 def test_automatic_kernel_choice_follows_the_crossover(monkeypatch):
-    monkeypatch.setattr(vertex_engine, "PARALLEL_MIN_CELLS", 40)
+    monkeypatch.setattr(vertex_engine, "PARALLEL_MIN_CELLS", {"jtvm": 40, "spvm": 40})
     monkeypatch.setattr(vertex_engine.numba, "get_num_threads", lambda: 2)
     assert not VertexEngine(**KW).parallel  # 36 cells
     assert VertexEngine(**dict(KW, n_x=8)).parallel  # 48 cells
