@@ -49,6 +49,12 @@ class DiskEngineBase:
     def check(self) -> None:
         """Disks have no state beyond positions, which ``Simulation`` checks."""
 
+    def _check_checkpoint_n(self, positions: np.ndarray) -> None:
+        """Refuse a checkpoint whose ``(N, 2)`` array is of another N."""
+        if positions.shape != (self.model.n, 2):
+            raise SimulationError(f"the checkpoint holds N = {positions.shape[0]} particles; "
+                                  f"this scene has N = {self.model.n}")
+
     def _metadata(self, route: str) -> dict:
         """The metadata both routes report."""
         return {"route": route, "applied_f": self.model.f, "Dprime": self.model.Dprime,

@@ -242,9 +242,7 @@ class ParticleEngine(DiskEngineBase):
             raise SimulationError(f"the checkpoint is not of a disk model (it holds "
                                   f"{', '.join(sorted(state))}); this run is {self.scene.model}")
         reference = np.asarray(state["reference"])
-        if reference.shape != (self.n, 2):
-            raise SimulationError(f"the checkpoint holds N = {reference.shape[0]} particles; "
-                                  f"this scene has N = {self.n}")
+        self._check_checkpoint_n(reference)
         saved = str(state["platform"])
         if saved != self.platform_name:
             raise SimulationError(f"the checkpoint was written on the {saved} platform and cannot "

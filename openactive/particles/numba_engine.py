@@ -193,9 +193,7 @@ class NumbaDiskEngine(DiskEngineBase):
             raise SimulationError(f"the checkpoint was written by {route}, not by the numba "
                                   f"route of {self.scene.model}{hint}")
         positions = np.asarray(state["numba_positions"])
-        if positions.shape != (self.n, 2):
-            raise SimulationError(f"the checkpoint holds N = {positions.shape[0]} particles; "
-                                  f"this scene has N = {self.n}")
+        self._check_checkpoint_n(positions)
         try:
             rng_state = json.loads(str(state["numba_rng"]))
             rng = np.random.default_rng()
