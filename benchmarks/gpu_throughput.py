@@ -217,8 +217,9 @@ def markdown(data: dict) -> str:
                          f"{rt[o] / rt['OpenMM BrownianIntegrator']:.2f} | "
                          f"{rt[o] / rt['CPU numba']:.1f}" for o in ours) + " |")
     lines += ["", "Targets (issue 13 §6): pABP at N = 262144 >= 30x LAMMPS on 2 CPU cores "
-              "(LAMMPS ABP measured at ~9.0e6 particle-steps/s on the 2-core machine, so "
-              ">= 2.7e8) and >= 0.5x OpenMM's own BrownianIntegrator on the GPU."]
+              "(LAMMPS ABP measured at 2.8e7 particle-steps/s on 2 free cores at N = 16384 "
+              "and 65536, benchmarks/RESULTS.md, so >= 8.4e8; the issue's 9.0e6 was taken "
+              "on a loaded machine) and >= 0.5x OpenMM's own BrownianIntegrator on the GPU."]
     return "\n".join(lines)
 
 
