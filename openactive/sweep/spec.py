@@ -59,14 +59,15 @@ MAX_VALUES = 10_000
 MAX_POINTS = 100_000
 
 #: Throughput of one run on one thread [particle-steps/s] (disks; vertex: cell-steps/s;
-#: lattice: site-steps/s), measured by ``benchmarks/sweep.py`` at N = 1024 on the 2-core
-#: development machine (shared, so within ~30 %). The sweep's cost estimate is
-#: steps x N / throughput; GPU platforms and other machines differ.
+#: lattice: site-steps/s) at N = 1024 with frames every 500 steps, on the 2-core development
+#: machine with the other core free (disks on the numba route, measured 2026-12-15: 1.61e7,
+#: 9.25e6, 7.04e6, 5.61e6; the lattice from ``benchmarks/sweep.py``), rounded down. The
+#: sweep's cost estimate is steps x N / throughput; GPU platforms and other machines differ.
 THROUGHPUT: dict[str, float] = {
-    "abp": 2.3e6,
-    "pabp": 1.9e6,
-    "jtvm": 3.3e6,
-    "spvm": 2.5e6,
+    "abp": 1.6e7,
+    "pabp": 9.0e6,
+    "jtvm": 7.0e6,
+    "spvm": 5.5e6,
     "lattice": 4.7e6,
 }
 
