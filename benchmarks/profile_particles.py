@@ -220,7 +220,7 @@ def profile_numba(n_side: int, model: str, threads: int, repeats: int) -> dict:
                           for _ in range(steps)],
         "pairs": lambda: [forces.row_pass[p](x, y, c, sn, nl.start, nl.neighbours, Lx, Ly, m.D,
                                              m.k, m.pair_energy, e._f_pair, e._f_self,
-                                             m.Dprime, e._rc, gx, gy) for _ in range(steps)],
+                                             m.Dprime, gx, gy) for _ in range(steps)],
         "drift": lambda: [numba_engine.DRIFT[p](e._x, e._y, gx, gy, 0.0, xo, yo, Lx, Ly,
                                                     x, y) for _ in range(steps)],
         "rotate": lambda: [numba_engine.ROTATE[p](th, e._noise, 0.0, c, sn)

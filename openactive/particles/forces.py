@@ -124,10 +124,7 @@ class FusedDiskForce:
         rc = self.cutoff(active)
         key = ("list", n, rc)
         if key not in self._cache:
-            skin = SKIN if self.skin is None else self.skin
-            skin = min(skin, 0.5 * min(self.box) - rc - 1e-9)  # the list radius fits the box
-            self._cache[key] = _neighbours.VerletList(n, self.box, rc, skin,
-                                                     parallel=n >= PARALLEL_MIN_N)
+            self._cache[key] = verlet_list(n, self.box, rc, n >= PARALLEL_MIN_N, self.skin)
         return self._cache[key]
 
     def _buffers(self, n: int) -> _Buffers:
@@ -162,6 +159,15 @@ class FusedDiskForce:
                                  f_self, self.Dprime, rc, out, b.energy)
         nl.ordered = True
         return energy, out
+
+
+def verlet_list(n: int, box: tuple[float, float], cutoff: float, parallel: bool,
+                skin: float | None = None) -> _neighbours.VerletList:
+    """The Verlet list of ``n`` disks for a pass of range ``cutoff`` [length]: skin
+    :data:`SKIN` (or ``skin``), less where the list radius would not fit the box."""
+    skin = SKIN if skin is None else skin
+    skin = min(skin, 0.5 * min(box) - cutoff - 1e-9)
+    return _neighbours.VerletList(n, box, cutoff, skin, parallel=parallel)
 
 
 class _Buffers:
@@ -317,7 +323,7 @@ def _pass_body(x, y, cth, sth, ccx, ccy, ncx, ncy, small, start, nbrs, dirty, ol
     return energy.sum()
 
 
-def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dprime, rc, gx,
+def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dprime, gx,
                    gy):  # pragma: no cover
     """G_i = -dU/dr_i + lambda_i of every disk from its Verlet row (the ``numba`` route): the
     formula of :func:`_pair`, without its energy and without branches on r.
@@ -328,7 +334,7 @@ def _row_pass_body(x, y, cth, sth, start, nbrs, Lx, Ly, D, k, c, f, f_self, Dpri
     rows mix pairs inside and outside D, D' and rc; measured 2x faster). Rows are sorted by
     index and dx is the minimum image, so each disk sums the same pairs in the same (index)
     order whenever the list was built: the result depends on the positions alone, with any
-    number of threads. ``rc`` is unused (the list's cutoff). Writes ``gx, gy``."""
+    number of threads. Writes ``gx, gy``."""
     iDp = 1.0 / Dprime
     kk = 2.0 * c * k
     iLx = 1.0 / Lx

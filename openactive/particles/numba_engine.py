@@ -31,7 +31,6 @@ from openactive.frame import Frame
 from openactive.jit import serial_and_threaded
 from openactive.particles import forces
 from openactive.particles._disk_engine import DiskEngineBase
-from openactive.particles._neighbours import VerletList
 from openactive.particles.initial import finite_array, initial_configuration
 from openactive.particles.system import disk_model
 from openactive.scene import Scene
@@ -60,7 +59,8 @@ class NumbaDiskEngine(DiskEngineBase):
 
     Attributes:
         model: the :class:`~openactive.particles.system.DiskModel` (f as applied).
-        neighbour_list: the :class:`~openactive.particles._neighbours.VerletList` of the step.
+        neighbour_list: the :class:`~openactive.particles._neighbours.VerletList` of the step
+            (``forces.verlet_list``, the fused route's skin and cutoff).
     """
 
     route = "numba"
@@ -75,14 +75,12 @@ class NumbaDiskEngine(DiskEngineBase):
         self.box = (float(m.box[0]), float(m.box[1]))
         self.n = m.n
         self._f_self, self._f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
-        self._rc = max(m.D, m.Dprime) if m.model == "pabp" and m.f != 0.0 else m.D
-        skin = min(forces.SKIN, 0.5 * min(self.box) - self._rc - 1e-9)
-        self._parallel = self.n >= PARALLEL_MIN_N
-        self.neighbour_list = VerletList(self.n, self.box, self._rc, skin,
-                                         parallel=self._parallel)
         # exact twin for forces() and energy() (independent of the step's pass)
         self._twin = forces.FusedDiskForce(m.D, m.k, m.pair_energy, self._f_self, self._f_pair,
                                            m.Dprime, *self.box)
+        self._parallel = self.n >= PARALLEL_MIN_N
+        self.neighbour_list = forces.verlet_list(self.n, self.box, self._twin.cutoff(),
+                                                 self._parallel)
         n = self.n
         self._x, self._y, self._theta = np.empty(n), np.empty(n), np.empty(n)
         # what the force pass reads: wrapped positions, cos and sin theta
@@ -130,7 +128,7 @@ class NumbaDiskEngine(DiskEngineBase):
         nl.update(self._xw, self._yw)
         forces.row_pass[self._parallel](
             self._xw, self._yw, self._cos, self._sin, nl.start, nl.neighbours, *self.box, m.D,
-            m.k, m.pair_energy, self._f_pair, self._f_self, m.Dprime, self._rc, gx, gy)
+            m.k, m.pair_energy, self._f_pair, self._f_self, m.Dprime, gx, gy)
 
     # ---------------------------------------------------------------------------- protocol
     @property
