@@ -47,6 +47,7 @@ from _results import machine, write_section  # noqa: E402
 import openactive  # noqa: E402
 from openactive import stability, theory  # noqa: E402
 from openactive.analysis.spectrum import lattice_modes  # noqa: E402
+from openactive.parameters import DISK_MODELS, VERTEX_MODELS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE = ROOT / "docs" / "speed_accuracy.png"
@@ -69,7 +70,7 @@ EPS_SWEEP = (1e-5, 1e-4, 1e-3, 1e-2, 3e-2, 1e-1)
 
 def response(model: str, n: int, f: float, tau: float):
     """The exact (dt -> 0) linear-response object of a setting."""
-    if model in ("abp", "pabp"):
+    if model in DISK_MODELS:
         return theory.DiskLinearResponse(n, n, f, tau, model)
     return theory.VertexLinearResponse(n, n, f, tau, model)
 
@@ -86,7 +87,7 @@ def q_shells(resp) -> dict[str, np.ndarray]:
 
 def scene(model: str, n: int, f: float, tau: float, dt: float, scheme: str, seed: int,
           every: int, **extra) -> openactive.Scene:
-    if model in ("abp", "pabp"):
+    if model in DISK_MODELS:
         extra.setdefault("route", "fused")  # the measured points are the fused route's
     return openactive.Scene(model=model, n_x=n, n_y=n, f=f, tau=tau, dt=dt, integrator=scheme,
                             seed=seed, threads=1, output_every=every,
@@ -142,7 +143,7 @@ def measure_model(model: str, cfg: dict, quick: bool) -> dict:
                 for seed in range(1, R + 1)]
         rel = np.array([r["u2"] / exact_u2 - 1 for r in reps])
         point = {"scheme": scheme, "dt": dt, "platform": "CPU",
-                 "route": "fused" if model in ("abp", "pabp") else "numba",
+                 "route": "fused" if model in DISK_MODELS else "numba",
                  "err": float(rel.mean()), "sigma": float(rel.std(ddof=1) / math.sqrt(R)),
                  "pred": stability.discrete_u2(resp, dt, scheme) / exact_u2 - 1,
                  "cost": float(np.median([r["cost"] for r in reps])),
@@ -339,7 +340,7 @@ def cost_of(data: dict, model: str, scheme: str, route: str = "fused",
             return r["s_per_step"] / r["N"]
     for r in data["costs"]:  # the vertex engine has one route, labelled numba
         if r["model"] == model and r["scheme"] == scheme and route == "fused" and \
-                r["route"] == "numba" and model in ("jtvm", "spvm"):
+                r["route"] == "numba" and model in VERTEX_MODELS:
             return r["s_per_step"] / r["N"]
     raise KeyError((model, scheme, route, platform))
 
