@@ -10,7 +10,11 @@ the scene's directory and the summary into ``examples/results/runs/<scene>.json`
 
 Presets: ``small`` (2 cores, 1-3 minutes) and ``paper`` (the study's sizes; a cluster's job,
 ``--scheduler tcp://HOST:8786``) are files; ``smoke`` is ``small`` with the scene's ``SMOKE``
-overrides (shorter, for the test suite, ``tests/examples/test_scenes.py``).
+overrides (shorter, for the test suite, ``tests/examples/test_scenes.py``). ``--paper PART ...``
+runs the named parts at ``paper`` and the rest at ``--preset``: a scene whose paper runs are
+done for some models only still has its figure and summary, with each part's preset in its
+provenance and the summary's ``"preset"`` ``"mixed"``. Without ``-o``, each part's runs live
+under the default output of its own preset, so paper runs are found again whatever the mix.
 
 Statistics used by every scene:
 
@@ -98,6 +102,7 @@ class Part:
     directory: Path
     runs: list[Run] = field(default_factory=list)
     wall_s: float = 0.0
+    preset: str = "small"
 
     @property
     def base(self) -> dict[str, Any]:
@@ -117,7 +122,7 @@ class Part:
         return sorted({r.params[key] for r in self.runs if key in r.params})
 
     def provenance(self) -> dict[str, Any]:
-        """N, duration, seeds, convention and wall time of this part (for summaries)."""
+        """Preset, N, duration, seeds, convention and wall time of this part (for summaries)."""
         first = self.runs[0]
         meta = first.metadata
         conv = meta.get("conventions", {})
@@ -128,6 +133,7 @@ class Part:
                            else "as in SPEC and the study (force_prefactor = 1)")
         return {
             "model": meta.get("model"),
+            "preset": self.preset,
             "sweep": _relative(self.sweep_file),
             "N": sorted({int(r.row["N"]) for r in self.runs}),
             "duration": float(meta.get("time", 0.0)),
@@ -165,7 +171,7 @@ def sweep_tables(sweep_file: Path, override: Mapping[str, Any] | None = None) ->
 
 
 def run_part(name: str, sweep_file: Path, out: Path, override: Mapping[str, Any] | None,
-             client: Any = None, progress: bool = True) -> Part:
+             client: Any = None, progress: bool = True, preset: str = "small") -> Part:
     """Run one sweep (finished points are skipped) and collect its runs.
 
     Raises:
@@ -184,7 +190,7 @@ def run_part(name: str, sweep_file: Path, out: Path, override: Mapping[str, Any]
         raise RuntimeError(f"part {name!r} of {sweep_file}: {len(result.failed)} point(s) "
                            f"failed: {msgs}")
     part = Part(name=name, sweep_file=Path(sweep_file), tables=tables, directory=directory,
-                wall_s=time.perf_counter() - t0)
+                wall_s=time.perf_counter() - t0, preset=preset)
     for p, row in zip(spec.points(), result.rows, strict=True):
         part.runs.append(Run(name=p.name, params=dict(p.params), directory=directory / p.name,
                              row=row))
@@ -397,15 +403,43 @@ def default_output(scene: SceneDef, preset: str) -> Path:
     return Path("runs") / "examples" / f"{scene.shares or scene.name}-{preset}"
 
 
+def part_presets(scene: SceneDef, preset: str, paper: Sequence[str] = ()) -> dict[str, str]:
+    """The preset of each part: ``"paper"`` for the parts named in ``paper``, else ``preset``.
+
+    Raises:
+        ValueError: an unknown preset, or a name in ``paper`` that is not a part of the scene.
+    """
+    if preset not in (*PRESETS, "smoke"):
+        raise ValueError(f"preset {preset!r}: choose from {', '.join(PRESETS)} (or smoke)")
+    unknown = sorted(set(paper) - set(scene.parts))
+    if unknown:
+        raise ValueError(f"--paper {' '.join(unknown)}: scene {scene.name!r} has the parts "
+                         f"{', '.join(scene.parts) or '(none)'}")
+    return {name: "paper" if name in paper else preset for name in scene.parts}
+
+
+def preset_label(summary: Mapping[str, Any]) -> str:
+    """The preset of a summary in words, for figure titles: ``"paper preset"``, or per part
+    (``"paper: jtvm, spvm; small: pabp"``) when the parts used different presets."""
+    if summary["preset"] != "mixed":
+        return f"{summary['preset']} preset"
+    by: dict[str, list[str]] = {}
+    for name, prov in summary["parts"].items():
+        by.setdefault(prov["preset"], []).append(name)
+    return "; ".join(f"{p}: {', '.join(names)}" for p, names in sorted(by.items()))
+
+
 def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = None, *,
               client: Any = None, scheduler: str | None = None, publish: bool = False,
-              progress: bool = True) -> dict:
-    """Run every part of ``scene`` at ``preset``, analyse, draw, write the summary.
+              progress: bool = True, paper: Sequence[str] = ()) -> dict:
+    """Run every part of ``scene`` at its preset, analyse, draw, write the summary.
 
     Args:
         scene: the scene's declaration.
         preset: ``"small"``, ``"paper"`` or ``"smoke"`` (small with ``scene.smoke``).
-        out: the output root (default :func:`default_output`).
+        paper: parts to run at ``"paper"`` whatever ``preset`` is (:func:`part_presets`).
+        out: the output root (default: :func:`default_output` of each part's preset for its
+            runs, and of the scene's preset, or ``"mixed"``, for the summary and figures).
         client: a ``distributed.Client`` to run on (default: a LocalCluster of this machine,
             or ``scheduler``).
         scheduler: the address of an existing Dask scheduler.
@@ -416,9 +450,12 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
     Returns:
         The summary (as written to ``OUT/<scene>/summary.json``).
     """
-    if preset not in (*PRESETS, "smoke"):
-        raise ValueError(f"preset {preset!r}: choose from {', '.join(PRESETS)} (or smoke)")
-    out = Path(out) if out is not None else default_output(scene, preset)
+    presets = part_presets(scene, preset, paper)
+    label = preset if set(presets.values()) <= {preset} else "mixed"
+
+    def root(p: str) -> Path:
+        return Path(out) if out is not None else default_output(scene, p)
+
     t0 = time.perf_counter()
     own = None
     if client is None and scene.parts:
@@ -433,12 +470,16 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
         # of one part while the next waits
         from concurrent.futures import ThreadPoolExecutor
 
-        file_preset = "small" if preset == "smoke" else preset
+        def file(name: str) -> str:
+            return "small" if presets[name] == "smoke" else presets[name]
+
         with ThreadPoolExecutor(max_workers=max(1, len(scene.parts))) as pool:
             futures = {
-                name: pool.submit(run_part, name, Path(where) / f"{name}_{file_preset}.toml",
-                                  out, scene.smoke.get(name, {}) if preset == "smoke" else {},
-                                  client=client, progress=progress and len(scene.parts) == 1)
+                name: pool.submit(run_part, name, Path(where) / f"{name}_{file(name)}.toml",
+                                  root(presets[name]),
+                                  scene.smoke.get(name, {}) if presets[name] == "smoke" else {},
+                                  client=client, progress=progress and len(scene.parts) == 1,
+                                  preset=presets[name])
                 for name, where in scene.parts.items()
             }
             parts = {name: fut.result() for name, fut in futures.items()}
@@ -451,14 +492,16 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
     t_run = time.perf_counter() - t0
     result = scene.analyse(parts, preset)
     arrays = result.pop("_arrays", {})
+    paper_parts = sorted(n for n, p in presets.items() if p == "paper" and preset != "paper")
     summary = {
         "scene": scene.name,
-        "preset": preset,
-        "command": f"python examples/{scene.name}/run.py --preset {preset}",
+        "preset": label,
+        "command": (f"python examples/{scene.name}/run.py --preset {preset}"
+                    + (f" --paper {' '.join(paper_parts)}" if paper_parts else "")),
         "parts": {name: p.provenance() for name, p in parts.items()},
         **result,
     }
-    scene_out = out / scene.name
+    scene_out = root(label) / scene.name
     scene_out.mkdir(parents=True, exist_ok=True)
     figures = scene.draw(summary, arrays, scene_out)
     summary["figures"] = [Path(f).name for f in figures]
@@ -484,6 +527,10 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--preset", choices=[*PRESETS, "smoke"], default="small",
                         help="small: 2 cores, 1-3 minutes; paper: the study's sizes (a "
                              "cluster); smoke: shorter than small (the test suite)")
+    parser.add_argument("--paper", nargs="+", default=[], metavar="PART",
+                        help="run these parts at the paper preset and the others at --preset "
+                             f"(parts: {', '.join(scene.parts) or 'none'}); the summary's "
+                             "preset is then 'mixed', each part's is in its provenance")
     parser.add_argument("-o", "--output", default=None,
                         help="output root (default runs/examples/<scene>-<preset>); the runs go "
                              "to OUT/<part>/, the summary and figures to OUT/<scene>/")
@@ -492,11 +539,15 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
                              "be on a path its workers share")
     parser.add_argument("--publish", action="store_true",
                         help="copy the figures into the scene's directory and the summary into "
-                             "examples/results/runs/ (what is committed, from --preset small)")
+                             "examples/results/runs/ (what is committed)")
     args = parser.parse_args(argv)
+    try:
+        part_presets(scene, args.preset, args.paper)
+    except ValueError as exc:
+        parser.error(str(exc))
     summary = run_scene(scene, args.preset, args.output, scheduler=args.scheduler,
-                        publish=args.publish)
-    out = Path(args.output) if args.output else default_output(scene, args.preset)
+                        publish=args.publish, paper=args.paper)
+    out = Path(args.output) if args.output else default_output(scene, summary["preset"])
     print(f"{scene.name} ({args.preset}): {summary['wall_s']:.0f} s; summary "
           f"{out / scene.name / 'summary.json'}; figures {', '.join(summary['figures'])}",
           file=sys.stderr)

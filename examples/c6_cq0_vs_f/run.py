@@ -78,7 +78,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     for ax in axes.ravel():
         ax.set_ylim(1e-3, 1.5)
         ax.xaxis.set_minor_formatter(NullFormatter())
-    fig.suptitle(f"correlations through melting ({summary['preset']} preset; pABP f in the "
+    fig.suptitle(f"correlations through melting ({sr.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
     fig.tight_layout()
     path = out / "c6_cq0_vs_f.png"

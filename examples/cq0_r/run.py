@@ -95,7 +95,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0].set_ylabel(r"$C_{q_0}(r)$")
     axes[0].set_title("disks", fontsize=9)
     axes[1].set_title("tissues", fontsize=9)
-    fig.suptitle(f"C_q0(r) and the <u^2>(N) fits ({summary['preset']} preset)", fontsize=10)
+    fig.suptitle(f"C_q0(r) and the <u^2>(N) fits ({sr.preset_label(summary)})", fontsize=10)
     fig.tight_layout()
     path = out / "cq0_r.png"
     fig.savefig(path, dpi=110)

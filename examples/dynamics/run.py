@@ -99,7 +99,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         axes[row, 0].legend(frameon=False, fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("t")
-    fig.suptitle(f"dynamics through melting ({summary['preset']} preset; pABP f in the "
+    fig.suptitle(f"dynamics through melting ({sr.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
     fig.tight_layout()
     path = out / "dynamics.png"

@@ -72,7 +72,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.set_xlabel("t")
         ax.legend(frameon=False, fontsize=7, ncol=2)
     axes[0].set_ylabel("MSD(t)")
-    fig.suptitle(f"MSD vs f ({summary['preset']} preset): plateau in the solid, slope 1 in the "
+    fig.suptitle(f"MSD vs f ({sr.preset_label(summary)}): plateau in the solid, slope 1 in the "
                  "liquid", fontsize=10)
     fig.tight_layout()
     path = out / "msd_vs_f.png"

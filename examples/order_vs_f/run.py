@@ -63,7 +63,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.set_ylim(-0.02, 1.05)
         ax.legend(frameon=False, fontsize=8)
     axes[0].set_ylabel("order parameter")
-    fig.suptitle(f"order vs f ({summary['preset']} preset)", fontsize=10)
+    fig.suptitle(f"order vs f ({sr.preset_label(summary)})", fontsize=10)
     fig.tight_layout()
     path = out / "order_vs_f.png"
     fig.savefig(path, dpi=110)

@@ -55,7 +55,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.set_xlabel("t")
     ax.set_ylabel(r"$|\langle\psi_6\rangle|(t)$")
     N = summary["parts"]["pabp"]["N"][0]
-    ax.set_title(f"pABP N = {N} from the lattice ({summary['preset']} preset; study's f)",
+    ax.set_title(f"pABP N = {N} from the lattice ({sr.preset_label(summary)}; study's f)",
                  fontsize=10)
     ax.legend(frameon=False, fontsize=8)
     fig.tight_layout()

@@ -7,7 +7,8 @@ Every number is copied from those summaries by the rules below, none typed in; e
 says where it came from ("sources": scene and part), at which sizes ("N"), for how long
 ("duration"), with which seeds, in which convention, at what cost ("wall_s": the seconds of
 the runs and their analyses, one core each, summed over the parts used) and from which preset
-("preset": "small" for what this repository commits; a cluster's paper runs replace them).
+("preset" of the parts used: "small" or "paper", a list where they differ; a scene run with
+``--paper PART ...`` has its parts at different presets, and each source says its own).
 
 - ``u2_inf``, ``u2_inf_err`` (pABP, jtVM) and ``C_f``, ``C_f_err``, ``eta``, ``eta_err`` (ABP,
   SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with their N range
@@ -67,7 +68,8 @@ class Entry:
         prov = summary["parts"][part]
         self.sources.append({
             "scene": summary["scene"], "part": part, "sweep": prov["sweep"],
-            "preset": summary["preset"], "quantities": quantities, "N": prov["N"],
+            "preset": prov.get("preset", summary["preset"]), "quantities": quantities,
+            "N": prov["N"],
             "duration": prov["duration"], "seeds": prov["seeds"],
             "convention": prov["convention"], "wall_s": prov["run_seconds"],
         })

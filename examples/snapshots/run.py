@@ -51,7 +51,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
                           title=f"z_i (defects {100 * point['defect_fraction']:.1f} %)")
     part = summary["parts"]["pabp"]
     fig.suptitle(f"pABP snapshots, N = {part['N'][0]}, t = {part['duration']:g} "
-                 f"({summary['preset']} preset; f in the study's convention)", fontsize=10)
+                 f"({sr.preset_label(summary)}; f in the study's convention)", fontsize=10)
     fig.tight_layout()
     path = out / "snapshots.png"
     fig.savefig(path, dpi=90)

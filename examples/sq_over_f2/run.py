@@ -81,7 +81,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.set_xlim(right=3.0)
     ax.legend(frameon=False, fontsize=7)
     N = summary["parts"]["pabp"]["N"][0]
-    ax.set_title(f"S(q)/f^2, N = {N} ({summary['preset']} preset)", fontsize=10)
+    ax.set_title(f"S(q)/f^2, N = {N} ({sr.preset_label(summary)})", fontsize=10)
     fig.tight_layout()
     path = out / "sq_over_f2.png"
     fig.savefig(path, dpi=110)

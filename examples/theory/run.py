@@ -148,7 +148,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     fig.suptitle(
         r"Harmonic triangular lattice (SPEC §3), $k = \zeta = a = 1$, $\tau = 25$: "
         "pair-wise noise keeps $\\langle u^2\\rangle$ finite, particle-wise noise makes it grow "
-        f"as log N ({summary['preset']} preset)",
+        f"as log N ({sr.preset_label(summary)})",
         fontsize=10,
     )
     fig.tight_layout()

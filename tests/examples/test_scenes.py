@@ -210,6 +210,48 @@ def test_theory(outputs):
         assert c["noise"] != "force" or c["log_slope"] > 0  # particle-wise: log growth
 
 
+def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, monkeypatch):
+    """``--paper PART``: that part runs its ``_paper.toml`` under the paper output root, the
+    others their ``_<preset>.toml``; the summary says "mixed", each part its own preset, and
+    the command that reproduces it."""
+    calls = {}
+
+    class FakePart:
+        def __init__(self, name, preset):
+            self.name, self.preset = name, preset
+
+        def provenance(self):
+            return {"preset": self.preset}
+
+    def fake_run_part(name, sweep_file, out, override, client=None, progress=True,
+                      preset="small"):
+        calls[name] = (Path(sweep_file).name, Path(out), dict(override or {}), preset)
+        return FakePart(name, preset)
+
+    monkeypatch.setattr(sr, "run_part", fake_run_part)
+    monkeypatch.chdir(tmp_path)
+    here = tmp_path / "scene"
+    fake = sr.SceneDef(name="fake", parts={"a": here, "b": here},
+                       analyse=lambda parts, preset: {"seen": sorted(parts)},
+                       draw=lambda summary, arrays, out: [],
+                       smoke={"a": {"scene": {"duration": 1.0}}})
+    summary = sr.run_scene(fake, "smoke", client=object(), paper=["b"])
+    assert calls["a"] == ("a_small.toml", Path("runs/examples/fake-smoke"),
+                          {"scene": {"duration": 1.0}}, "smoke")
+    assert calls["b"] == ("b_paper.toml", Path("runs/examples/fake-paper"), {}, "paper")
+    assert summary["preset"] == "mixed" and summary["seen"] == ["a", "b"]
+    assert summary["command"].endswith("--preset smoke --paper b")
+    assert {k: v["preset"] for k, v in summary["parts"].items()} == {"a": "smoke", "b": "paper"}
+    assert (tmp_path / "runs/examples/fake-mixed/fake/summary.json").is_file()
+    assert sr.preset_label(summary) == "paper: b; smoke: a"
+    # every part at paper is the paper preset, not a mix
+    assert sr.run_scene(fake, "paper", tmp_path / "o", client=object())["preset"] == "paper"
+    with pytest.raises(ValueError, match="--paper c: scene 'fake' has the parts a, b"):
+        sr.part_presets(fake, "small", ["c"])
+    with pytest.raises(ValueError, match="preset 'huge'"):
+        sr.part_presets(fake, "huge")
+
+
 def test_results_summary_is_rebuilt_from_the_committed_runs():
     """``examples/results/summary.json`` is what make_summary.py builds from runs/*.json (no
     number typed in), in the form of issue 8 §3, each entry with its provenance."""
