@@ -347,6 +347,18 @@ def order_point(runs: Sequence[Run]) -> dict[str, Any]:
     return out
 
 
+def over_f(part: Part, point: Callable[[float, list[Run]], tuple[dict, Any]]
+           ) -> tuple[list[dict], list[Any]]:
+    """``point(f, runs)`` -> ``(values, curve)`` at every f of a part's grid (the runs of its
+    seeds), in increasing f. Returns the points (``{"f": f, **values}``) and the curves."""
+    points, curves = [], []
+    for f in part.values("f"):
+        values, curve = point(f, part.select(f=f))
+        points.append({"f": f, **values})
+        curves.append(curve)
+    return points, curves
+
+
 def melting_interval(f: Sequence[float], psi6: Sequence[float], threshold: float = 0.5
                      ) -> list[float] | None:
     """``[lo, hi]``: the largest f whose Psi_6 >= ``threshold`` below the smallest larger f
@@ -552,6 +564,18 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
           f"{out / scene.name / 'summary.json'}; figures {', '.join(summary['figures'])}",
           file=sys.stderr)
     return summary
+
+
+def save_figure(fig: Any, out: Path, name: str, dpi: int = 110) -> list[Path]:
+    """Lay out ``fig``, write it to ``out/name`` (PNG), close it; returns ``[path]`` (what a
+    scene's ``draw`` returns)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    path = Path(out) / name
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return [path]
 
 
 def pyplot():

@@ -28,21 +28,20 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     """Per model and f: correlation tails, order parameters; melting intervals."""
     out: dict = {"tail_fraction": TAIL, "models": {}}
     arrays: dict = {}
+
+    def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
+        corr = runs[0].npz("correlation")
+        order = sr.order_point(runs)
+        tail = sr.correlation_tail(runs[0], TAIL)
+        return ({"C6_tail": tail["C6"][0], "C6_tail_err": tail["C6"][1],
+                 "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
+                 "tail_range": tail["r_range"],
+                 **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err",
+                                          "steady", "plateau")}},
+                (f, corr["r"], corr["C6"].real, corr["Cq0"].real))
+
     for model in MODELS:
-        part = parts[model]
-        points, curves = [], []
-        for f in part.values("f"):
-            runs = part.select(f=f)
-            corr = runs[0].npz("correlation")
-            r, c6, cq0 = corr["r"], corr["C6"].real, corr["Cq0"].real
-            order = sr.order_point(runs)
-            tail = sr.correlation_tail(runs[0], TAIL)
-            points.append({"f": f, "C6_tail": tail["C6"][0], "C6_tail_err": tail["C6"][1],
-                           "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
-                           "tail_range": tail["r_range"],
-                           **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0",
-                                                    "Psi_q0_err", "steady", "plateau")}})
-            curves.append((f, r, c6, cq0))
+        points, curves = sr.over_f(parts[model], point)
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
@@ -80,11 +79,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.xaxis.set_minor_formatter(NullFormatter())
     fig.suptitle(f"correlations through melting ({sr.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
-    fig.tight_layout()
-    path = out / "c6_cq0_vs_f.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "c6_cq0_vs_f.png")
 
 
 SCENE = sr.SceneDef(

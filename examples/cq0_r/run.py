@@ -96,11 +96,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0].set_title("disks", fontsize=9)
     axes[1].set_title("tissues", fontsize=9)
     fig.suptitle(f"C_q0(r) and the <u^2>(N) fits ({sr.preset_label(summary)})", fontsize=10)
-    fig.tight_layout()
-    path = out / "cq0_r.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "cq0_r.png")
 
 
 SCENE = sr.SceneDef(name="cq0_r", parts=U2.parts, analyse=analyse, draw=draw, smoke=U2.smoke,

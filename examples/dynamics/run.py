@@ -46,27 +46,25 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     out: dict = {"late_persistence_times": LATE_PERSISTENCE, "models": {}}
     arrays: dict = {}
     for model in MODELS:
-        part = parts[model]
-        tau = float(part.base.get("tau", 25.0))
-        points, curves = [], []
-        for f in part.values("f"):
-            runs = part.select(f=f)
+        t_min = LATE_PERSISTENCE * 2.0 * float(parts[model].base.get("tau", 25.0))
+
+        def point(f: float, runs: list[sr.Run], t_min: float = t_min) -> tuple[dict, tuple]:
             dyn = runs[0].npz("dynamics")
             t, msd, fs = dyn["t"], dyn["msd"], dyn["Fs"]
-            t_min = LATE_PERSISTENCE * 2.0 * tau
             fit = sr.power_law(t, msd, t_min, t.max()) if t.max() >= 2 * t_min else None
             order = sr.order_point(runs)
             tau_alpha = relaxation_time(t, fs)
-            points.append({
-                "f": f, "tau_alpha": tau_alpha, "arrested": tau_alpha is None,
+            return ({
+                "tau_alpha": tau_alpha, "arrested": tau_alpha is None,
                 "Fs_final": float(fs[-1]), "t_max": float(t.max()),
                 "msd_slope": fit["slope"] if fit else None,
                 "msd_slope_err": fit["slope_error"] if fit else None,
                 "msd_fit_range": fit["range"] if fit else None,
                 "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
                 "steady": order["steady"],
-            })
-            curves.append((f, t, msd, fs))
+            }, (f, t, msd, fs))
+
+        points, curves = sr.over_f(parts[model], point)
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
@@ -101,11 +99,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.set_xlabel("t")
     fig.suptitle(f"dynamics through melting ({sr.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
-    fig.tight_layout()
-    path = out / "dynamics.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "dynamics.png")
 
 
 SCENE = sr.SceneDef(

@@ -29,25 +29,23 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     """Per model and f: the long-time MSD slope with its fit range, the arrest ratio."""
     out: dict = {"late_fraction": LATE, "models": {}}
     arrays: dict = {}
+
+    def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
+        run = runs[0]
+        dyn = run.npz("dynamics")
+        t, msd = dyn["t"], dyn["msd"]
+        fit = sr.power_law(t, msd, LATE * t.max(), t.max())
+        order = sr.order_point(runs)
+        values = {"slope": fit["slope"], "slope_error": fit["slope_error"],
+                  "fit_range": fit["range"], "msd_final": float(msd[-1]),
+                  "Fs_final": float(dyn["Fs"][-1]), "Psi_6": order["Psi_6"],
+                  "u2": order.get("u2"), "seed": run.params.get("seed")}
+        if order["Psi_6"] >= sr.SOLID_PSI6 and order.get("u2"):
+            values["arrest_ratio"] = float(msd[-1] / (2.0 * order["u2"]))
+        return values, (f, t, msd)
+
     for model in MODELS:
-        part = parts[model]
-        points = []
-        arrays[model] = []
-        for f in part.values("f"):
-            runs = part.select(f=f)
-            run = runs[0]
-            dyn = run.npz("dynamics")
-            t, msd = dyn["t"], dyn["msd"]
-            fit = sr.power_law(t, msd, LATE * t.max(), t.max())
-            order = sr.order_point(runs)
-            point = {"f": f, "slope": fit["slope"], "slope_error": fit["slope_error"],
-                     "fit_range": fit["range"], "msd_final": float(msd[-1]),
-                     "Fs_final": float(dyn["Fs"][-1]), "Psi_6": order["Psi_6"],
-                     "u2": order.get("u2"), "seed": run.params.get("seed")}
-            if order["Psi_6"] >= sr.SOLID_PSI6 and order.get("u2"):
-                point["arrest_ratio"] = float(msd[-1] / (2.0 * order["u2"]))
-            points.append(point)
-            arrays[model].append((f, t, msd))
+        points, arrays[model] = sr.over_f(parts[model], point)
         out["models"][model] = {"points": points}
     out["_arrays"] = arrays
     return out
@@ -74,11 +72,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0].set_ylabel("MSD(t)")
     fig.suptitle(f"MSD vs f ({sr.preset_label(summary)}): plateau in the solid, slope 1 in the "
                  "liquid", fontsize=10)
-    fig.tight_layout()
-    path = out / "msd_vs_f.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "msd_vs_f.png")
 
 
 SCENE = sr.SceneDef(name="msd_vs_f", parts=ORDER.parts, analyse=analyse, draw=draw,

@@ -26,11 +26,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     """Per model and f: order parameters with errors, plateau tests; melting intervals."""
     out: dict = {"threshold": THRESHOLD, "models": {}}
     for model in MODELS:
-        part = parts[model]
-        points = []
-        for f in part.values("f"):
-            point = sr.order_point(part.select(f=f))
-            points.append({"f": f, **point})
+        points, _ = sr.over_f(parts[model], lambda f, runs: (sr.order_point(runs), None))
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
@@ -64,11 +60,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.legend(frameon=False, fontsize=8)
     axes[0].set_ylabel("order parameter")
     fig.suptitle(f"order vs f ({sr.preset_label(summary)})", fontsize=10)
-    fig.tight_layout()
-    path = out / "order_vs_f.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "order_vs_f.png")
 
 
 SCENE = sr.SceneDef(

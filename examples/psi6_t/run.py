@@ -58,11 +58,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.set_title(f"pABP N = {N} from the lattice ({sr.preset_label(summary)}; study's f)",
                  fontsize=10)
     ax.legend(frameon=False, fontsize=8)
-    fig.tight_layout()
-    path = out / "psi6_t.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "psi6_t.png")
 
 
 SCENE = sr.SceneDef(

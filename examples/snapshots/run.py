@@ -52,11 +52,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     part = summary["parts"]["pabp"]
     fig.suptitle(f"pABP snapshots, N = {part['N'][0]}, t = {part['duration']:g} "
                  f"({sr.preset_label(summary)}; f in the study's convention)", fontsize=10)
-    fig.tight_layout()
-    path = out / "snapshots.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "snapshots.png", dpi=90)
 
 
 SCENE = sr.SceneDef(

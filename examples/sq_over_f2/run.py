@@ -28,30 +28,28 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
     out: dict = {"n_shells": N_SHELLS, "models": {}}
     arrays: dict = {}
+
+    def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
+        structures = [r.npz("structure") for r in runs]
+        fits = [small_q_slope(s["q_radial"], s["S_radial"], N_SHELLS) for s in structures]
+        slopes = [fit["slope"] for fit in fits]
+        spread = sr.over_seeds(slopes) if len(runs) > 1 else None
+        order = sr.order_point(runs)
+        applied = f * runs[0].metadata["conventions"].get("force_prefactor", 1.0)
+        return ({
+            "applied_f": applied,
+            "sq_exponent": sum(slopes) / len(slopes),
+            "sq_exponent_err": spread["err"] if spread else fits[0]["slope_error"],
+            "sq_exponent_error": spread["error"] if spread else
+            "standard error of the least-squares slope (residuals, shells independent)",
+            "fit_q_range": fits[0]["q_range"], "fit_shells": fits[0]["n_shells"],
+            "phase": "solid" if order["Psi_6"] >= sr.SOLID_PSI6 else "liquid",
+            "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
+            "steady": order["steady"],
+        }, (f, applied, structures[0]["q_radial"], structures[0]["S_radial"]))
+
     for model in MODELS:
-        part = parts[model]
-        points, curves = [], []
-        for f in part.values("f"):
-            runs = part.select(f=f)
-            fits = [small_q_slope(s["q_radial"], s["S_radial"], N_SHELLS)
-                    for s in (r.npz("structure") for r in runs)]
-            slopes = [fit["slope"] for fit in fits]
-            spread = sr.over_seeds(slopes) if len(runs) > 1 else None
-            order = sr.order_point(runs)
-            applied = f * runs[0].metadata["conventions"].get("force_prefactor", 1.0)
-            points.append({
-                "f": f, "applied_f": applied,
-                "sq_exponent": sum(slopes) / len(slopes),
-                "sq_exponent_err": spread["err"] if spread else fits[0]["slope_error"],
-                "sq_exponent_error": spread["error"] if spread else
-                "standard error of the least-squares slope (residuals, shells independent)",
-                "fit_q_range": fits[0]["q_range"], "fit_shells": fits[0]["n_shells"],
-                "phase": "solid" if order["Psi_6"] >= sr.SOLID_PSI6 else "liquid",
-                "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
-                "steady": order["steady"],
-            })
-            s = runs[0].npz("structure")
-            curves.append((f, applied, s["q_radial"], s["S_radial"]))
+        points, curves = sr.over_f(parts[model], point)
         out["models"][model] = {"points": points}
         arrays[model] = curves
     out["_arrays"] = arrays
@@ -82,11 +80,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.legend(frameon=False, fontsize=7)
     N = summary["parts"]["pabp"]["N"][0]
     ax.set_title(f"S(q)/f^2, N = {N} ({sr.preset_label(summary)})", fontsize=10)
-    fig.tight_layout()
-    path = out / "sq_over_f2.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "sq_over_f2.png")
 
 
 SCENE = sr.SceneDef(

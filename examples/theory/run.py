@@ -151,11 +151,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         f"as log N ({sr.preset_label(summary)})",
         fontsize=10,
     )
-    fig.tight_layout()
-    path = out / "u2_vs_N.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "u2_vs_N.png")
 
 
 SCENE = sr.SceneDef(name="theory", parts={}, analyse=analyse, draw=draw)

@@ -128,11 +128,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0].set_title("disks, tau = 25 (pABP f = 0.1 study's, ABP f = 0.05)", fontsize=9)
     axes[1].set_title("tissues, f = 0.02, tau = 5", fontsize=9)
     fig.suptitle(f"<u^2> vs N ({sr.preset_label(summary)})", fontsize=10)
-    fig.tight_layout()
-    path = out / "u2_vs_N.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return sr.save_figure(fig, out, "u2_vs_N.png")
 
 
 SCENE = sr.SceneDef(
