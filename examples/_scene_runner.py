@@ -560,7 +560,7 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
     summary = run_scene(scene, args.preset, args.output, scheduler=args.scheduler,
                         publish=args.publish, paper=args.paper)
     out = Path(args.output) if args.output else default_output(scene, summary["preset"])
-    print(f"{scene.name} ({args.preset}): {summary['wall_s']:.0f} s; summary "
+    print(f"{scene.name} ({summary['preset']}): {summary['wall_s']:.0f} s; summary "
           f"{out / scene.name / 'summary.json'}; figures {', '.join(summary['figures'])}",
           file=sys.stderr)
     return summary

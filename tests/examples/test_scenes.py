@@ -269,7 +269,10 @@ def test_results_summary_is_rebuilt_from_the_committed_runs():
         assert entry["f"] == make.HEADLINE_F[model]
         for k in (*keys, "N", "duration", "seeds", "convention", "wall_s"):
             assert entry[k] is not None, (model, k)
-        assert entry["preset"] == "small"
+        # each source says the preset of the part it used; the entry lists them
+        presets = sorted({src["preset"] for src in entry["sources"]})
+        assert set(presets) <= {"small", "paper"}
+        assert entry["preset"] == (presets[0] if len(presets) == 1 else presets)
         for k in ("u2_inf", "C_f", "eta", "q0_sq"):
             if k in keys:
                 assert entry[k] == u2["models"][model]["fit"][k]

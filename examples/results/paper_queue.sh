@@ -1,0 +1,34 @@
+#!/bin/bash
+# Run the paper preset of the study's scenes (issue 8 §3) on this machine, one part at a time,
+# cheapest first, each part a sweep on a LocalCluster of one single-threaded worker per core:
+#
+#     bash examples/results/paper_queue.sh [PART ...]     # default: the whole queue below
+#
+# PART is <scene>/<part>, for example u2_vs_N/jtvm. The runs go where the scene scripts look
+# for them (runs/examples/<scene>-paper/<part>/, relative to the repository root), so that
+#     python examples/<scene>/run.py --paper <part> [<part> ...] --publish
+# then analyses them (the parts not named run at the small preset). Interrupt it at any time
+# and start it again: finished points are skipped, the others resume from their checkpoints.
+# Each part's progress goes to runs/examples/logs/<scene>_<part>.log, and one line per part
+# started and ended to runs/examples/logs/queue.log. Costs on 2 cores (one worker each), from
+# the sweep dry-runs (openactive sweep --dry-run) times ~1.5 for the analysis of each run:
+# minutes 8, 35, 45, 20, 35, 70, 120, 15, 90, 250, 290, 130, 230, 450.
+set -u
+cd "$(dirname "$0")/../.."
+QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp u2_vs_N/abp
+       u2_vs_N/pabp snapshots/pabp psi6_t/pabp c6_cq0_vs_f/abp order_vs_f/pabp dynamics/abp
+       dynamics/pabp c6_cq0_vs_f/pabp)
+if [ $# -gt 0 ]; then QUEUE=("$@"); fi
+OPENACTIVE=${OPENACTIVE:-openactive}
+mkdir -p runs/examples/logs
+for s in "${QUEUE[@]}"; do
+  scene=${s%/*}; part=${s#*/}
+  sweep=examples/${scene}/${part}_paper.toml
+  if [ ! -f "$sweep" ]; then echo "no sweep file $sweep (PART is <scene>/<part>)" >&2; exit 2; fi
+  echo "$(date -u +%FT%TZ) start $s" >> runs/examples/logs/queue.log
+  "$OPENACTIVE" sweep "$sweep" -o "runs/examples/${scene}-paper/${part}" \
+      > "runs/examples/logs/${scene}_${part}.log" 2>&1
+  rc=$?
+  echo "$(date -u +%FT%TZ) end $s rc=$rc" >> runs/examples/logs/queue.log
+  [ $rc -eq 0 ] || echo "$s failed (rc $rc): runs/examples/logs/${scene}_${part}.log" >&2
+done
