@@ -19,16 +19,22 @@ QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp 
        u2_vs_N/pabp snapshots/pabp psi6_t/pabp c6_cq0_vs_f/abp order_vs_f/pabp dynamics/abp
        dynamics/pabp c6_cq0_vs_f/pabp)
 if [ $# -gt 0 ]; then QUEUE=("$@"); fi
-OPENACTIVE=${OPENACTIVE:-openactive}
-mkdir -p runs/examples/logs
+OPENACTIVE=${OPENACTIVE:-openactive}   # the command that runs a sweep
+OUT=${OUT:-runs/examples}              # where the scene scripts look (sr.default_output)
+mkdir -p "$OUT/logs"
+for s in "${QUEUE[@]}"; do  # every PART first, before any run starts
+  if [ ! -f "examples/${s%/*}/${s#*/}_paper.toml" ]; then
+    echo "PART $s: no sweep file examples/${s%/*}/${s#*/}_paper.toml (PART is <scene>/<part>," \
+         "for example u2_vs_N/jtvm)" >&2
+    exit 2
+  fi
+done
 for s in "${QUEUE[@]}"; do
   scene=${s%/*}; part=${s#*/}
   sweep=examples/${scene}/${part}_paper.toml
-  if [ ! -f "$sweep" ]; then echo "no sweep file $sweep (PART is <scene>/<part>)" >&2; exit 2; fi
-  echo "$(date -u +%FT%TZ) start $s" >> runs/examples/logs/queue.log
-  "$OPENACTIVE" sweep "$sweep" -o "runs/examples/${scene}-paper/${part}" \
-      > "runs/examples/logs/${scene}_${part}.log" 2>&1
+  echo "$(date -u +%FT%TZ) start $s" >> "$OUT/logs/queue.log"
+  "$OPENACTIVE" sweep "$sweep" -o "$OUT/${scene}-paper/${part}" > "$OUT/logs/${scene}_${part}.log" 2>&1
   rc=$?
-  echo "$(date -u +%FT%TZ) end $s rc=$rc" >> runs/examples/logs/queue.log
-  [ $rc -eq 0 ] || echo "$s failed (rc $rc): runs/examples/logs/${scene}_${part}.log" >&2
+  echo "$(date -u +%FT%TZ) end $s rc=$rc" >> "$OUT/logs/queue.log"
+  [ $rc -eq 0 ] || echo "$s failed (rc $rc): $OUT/logs/${scene}_${part}.log" >&2
 done
