@@ -62,6 +62,8 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         else:
             m["predicted_eta"] = fit["eta"]
             m["predicted_eta_err"] = fit["eta_err"]
+            m["predicted_eta_affine"] = fit["eta_affine"]  # from the growth rate alone
+            m["predicted_eta_affine_err"] = fit["eta_affine_err"]
         out["models"][model] = m
         arrays[model] = (r, cq0, c6)
     out["_arrays"] = arrays

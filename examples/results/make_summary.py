@@ -13,6 +13,8 @@ the runs and their analyses, one core each, summed over the parts used) and from
 - ``u2_inf``, ``u2_inf_err`` (pABP, jtVM) and ``C_f``, ``C_f_err``, ``eta``, ``eta_err`` (ABP,
   SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with their N range
   and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not hold);
+  for ABP and SPVM also ``C_f_affine``, ``eta_affine`` (+ errors, chi^2/dof): the growth rate
+  of the affine law b + C^f log sqrt(N), free of the offset the one-parameter law sets to 0;
 - ``melting_interval``: where Psi_6 crosses 1/2 on the f grid: pABP and jtVM from
   ``order_vs_f``, ABP from ``c6_cq0_vs_f`` (its f grid through ABP melting);
 - ``sq_exponent`` (+ ``_err``, ``_q_range``): the small-q exponent of S(q) (``sq_over_f2``),
@@ -98,7 +100,8 @@ def build() -> dict:
         e = Entry(model)
         fit = u2["models"][model]["fit"]
         keys = (["u2_inf", "u2_inf_err", "u2_inf_chi2_dof"] if model in ("pabp", "jtvm")
-                else ["C_f", "C_f_err", "C_f_chi2_dof", "eta", "eta_err"])
+                else ["C_f", "C_f_err", "C_f_chi2_dof", "eta", "eta_err", "C_f_affine",
+                      "C_f_affine_err", "eta_affine", "eta_affine_err", "affine_chi2_dof"])
         if model in ("pabp", "jtvm", "abp"):
             keys.append("q0_sq")
         e.values.update({k: fit[k] for k in keys})

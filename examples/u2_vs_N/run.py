@@ -8,9 +8,12 @@ and the plateau tests. Per model: :func:`openactive.analysis.u2_fit` weighted by
 the N range recorded: the constant <u^2>_inf, the one-parameter log law C^f log sqrt(N), each
 with its standard error (weighted least squares, sqrt(1 / sum w) and sqrt(1 / sum w x^2),
 x = log sqrt(N)) and its chi^2 per degree of freedom, eta = |q0|^2 C^f / 2, and which law fits
-better. Per point also the fit-free linear response of :mod:`openactive.theory` at the same
-N, f, tau and conventions, with the ratio measured / predicted; it is drawn (thin lines) only
-where it holds (:data:`LINEAR_F_MAX`): the disks, not the tissues at f = 0.02.
+better; also the affine law b + C^f log sqrt(N) (``C_f_affine``, ``eta_affine``, errors from
+the weighted least-squares covariance, chi^2 per K - 2 degrees of freedom), whose C^f is the
+growth rate whatever the size-independent offset the one-parameter law forces to zero.
+Per point also the fit-free linear response of :mod:`openactive.theory` at the same N, f, tau
+and conventions, with the ratio measured / predicted; it is drawn (thin lines) only where it
+holds (:data:`LINEAR_F_MAX`): the disks, not the tissues at f = 0.02.
 """
 
 from __future__ import annotations
@@ -38,6 +41,12 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
     w = 1.0 / err**2
     x = np.log(np.sqrt(N))
     dof = max(N.size - 1, 1)
+    # the affine law b + C log sqrt(N): C is the growth rate whatever the size-independent
+    # offset (short-wavelength modes, SPEC §3's "C^f log(L/a)" holds up to a constant)
+    design = np.column_stack([np.ones_like(x), x])
+    cov = np.linalg.inv(design.T @ (w[:, None] * design)) if N.size > 2 else np.full((2, 2),
+                                                                                    np.nan)
+    affine_err = float(np.sqrt(cov[1, 1]))
     return {
         "N_range": [int(N.min()), int(N.max())],
         "u2_inf": fit.constant, "u2_inf_err": float(np.sqrt(1.0 / w.sum())),
@@ -46,6 +55,10 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
         "C_f_chi2_dof": fit.log_residual / dof,
         "slope": fit.slope, "intercept": fit.intercept,
         "eta": fit.eta, "eta_err": q0_sq * float(np.sqrt(1.0 / np.sum(w * x * x))) / 2.0,
+        "C_f_affine": fit.slope, "C_f_affine_err": affine_err,
+        "affine_offset": fit.intercept,
+        "affine_chi2_dof": fit.affine_residual / max(N.size - 2, 1),
+        "eta_affine": q0_sq * fit.slope / 2.0, "eta_affine_err": q0_sq * affine_err / 2.0,
         "q0_sq": q0_sq, "preferred": fit.preferred,
     }
 
@@ -120,6 +133,9 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
             else:
                 ax.plot(grid, fit["C_f"] * np.log(np.sqrt(grid)), "--", color=f"C{c}",
                         label=rf"$C^f \log\sqrt{{N}}$, $C^f$ = {fit['C_f']:.3g}")
+                ax.plot(grid, fit["affine_offset"] + fit["C_f_affine"] * np.log(np.sqrt(grid)),
+                        ":", color=f"C{c}",
+                        label=rf"$b + C^f \log\sqrt{{N}}$, $C^f$ = {fit['C_f_affine']:.3g}")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("N")

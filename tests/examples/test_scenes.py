@@ -13,6 +13,7 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 distributed = pytest.importorskip("distributed")
@@ -133,6 +134,26 @@ def test_u2_vs_N(scheduler, outputs):
     assert abs(p[-1]["u2"] - p[0]["u2"]) < 0.15 * p[0]["u2"]
     a = s["models"]["abp"]["points"]
     assert a[-1]["u2"] - a[0]["u2"] > 3 * math.hypot(a[-1]["u2_err"], a[0]["u2_err"])
+
+
+def test_u2_law_affine_fit_recovers_the_growth_rate_past_an_offset():
+    """On b + C log sqrt(N) with b != 0 the affine fit returns C (and its error agrees with
+    numpy.polyfit's weighted covariance), where the one-parameter law through 0 cannot."""
+    law = importlib.import_module("u2_vs_N.run").u2_law
+    N = np.array([36.0, 144, 324, 576, 1296])
+    err = np.array([1e-4, 2e-4, 3e-4, 5e-4, 4e-4])
+    noise = np.random.default_rng(3).standard_normal(N.size) * err
+    u2 = -0.003 + 0.0054 * np.log(np.sqrt(N)) + noise
+    fit = law(N, u2, err, 45.6)
+    x = np.log(np.sqrt(N))
+    (slope, intercept), cov = np.polyfit(x, u2, 1, w=1 / err, cov="unscaled")
+    assert fit["C_f_affine"] == pytest.approx(slope, rel=1e-9)
+    assert fit["affine_offset"] == pytest.approx(intercept, rel=1e-9)
+    assert fit["C_f_affine_err"] == pytest.approx(math.sqrt(cov[0, 0]), rel=1e-9)  # (slope, b)
+    assert fit["eta_affine"] == pytest.approx(45.6 * slope / 2, rel=1e-12)
+    # the data are the affine law plus noise of the stated errors: chi^2/dof of order 1
+    assert fit["affine_chi2_dof"] < 5 and fit["C_f_chi2_dof"] > 5
+    assert abs(fit["C_f_affine"] - 0.0054) < 4 * fit["C_f_affine_err"]
 
 
 def test_cq0_r(scheduler, outputs):
