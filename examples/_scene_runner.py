@@ -21,7 +21,8 @@ Statistics used by every scene:
 - :func:`block_error`: mean of a (correlated) time series and the standard error of the mean
   of ``n_blocks`` consecutive block averages, std(blocks, ddof=1) / sqrt(n_blocks).
 - :func:`plateau`: the steady-state test: the first and second halves of the steady window
-  (the run's second half) have means that agree within ``PLATEAU_SIGMAS`` combined errors.
+  (the run's second half) have means that agree within ``PLATEAU_SIGMAS`` combined errors;
+  :func:`plateau_over_seeds` combines the seeds of a grid point into one such test.
 - :func:`over_seeds`: seeds' time averages -> mean and standard error over seeds (n >= 2), or
   the block error of the one run's series.
 - :func:`power_law`: a least-squares line through log y against log x over a stated range
@@ -244,6 +245,23 @@ def plateau(series: Sequence[float], n_blocks: int = N_BLOCKS) -> dict[str, Any]
             "steady": bool(z <= PLATEAU_SIGMAS)}
 
 
+def plateau_over_seeds(tests: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """One steady-state test of a grid point from the :func:`plateau` tests of its seeds: the
+    seed mean of (second - first half) against its combined block error,
+    sqrt(sum(e1^2 + e2^2)) / n_seeds. (Asking every seed to pass at 2 sigma would fail a
+    steady point with 4 seeds and 2 quantities a third of the time.)
+
+    Returns:
+        ``{"difference": [mean, err], "difference_sigmas", "n_seeds", "steady"}``.
+    """
+    d = np.array([t["second"][0] - t["first"][0] for t in tests], dtype=np.float64)
+    var = np.array([t["first"][1] ** 2 + t["second"][1] ** 2 for t in tests], dtype=np.float64)
+    mean, err = float(d.mean()), float(np.sqrt(var.sum()) / d.size)
+    z = abs(mean) / err if err > 0 else (0.0 if mean == 0 else math.inf)
+    return {"difference": [mean, err], "difference_sigmas": float(z), "n_seeds": int(d.size),
+            "steady": bool(z <= PLATEAU_SIGMAS)}
+
+
 def over_seeds(per_seed: Sequence[float], series: Sequence[float] | None = None) -> dict:
     """Mean and standard error over seeds, or (one seed) the block error of its series."""
     v = np.asarray(per_seed, dtype=np.float64)
@@ -323,8 +341,9 @@ def correlation_tail(run: Run, fraction: float = 0.5, n_frames: int = 10) -> dic
 
 def order_point(runs: Sequence[Run]) -> dict[str, Any]:
     """Psi_6, Psi_q0, <u^2> of one grid point over its seeds, with errors, the plateau tests
-    of |psi_6|(t) and <u^2>(t) of every seed, and |q0|^2. ``steady``: every |psi_6|(t) plateau
-    holds and, for a solid (Psi_6 >= :data:`SOLID_PSI6`), every <u^2>(t) plateau too."""
+    of |psi_6|(t) and <u^2>(t) of every seed, and |q0|^2. ``steady``: the seeds' combined
+    |psi_6|(t) plateau test holds (:func:`plateau_over_seeds`) and, for a solid (Psi_6 >=
+    :data:`SOLID_PSI6`), the combined <u^2>(t) test too."""
     psi6 = [r.npz("order")["Psi_6"] for r in runs]
     psiq = [r.npz("order")["Psi_q0"] for r in runs]
     out: dict[str, Any] = {}
@@ -337,10 +356,12 @@ def order_point(runs: Sequence[Run]) -> dict[str, Any]:
         s = over_seeds([x.mean() for x in u2], u2[0])
         out["u2"], out["u2_err"], out["u2_error"] = s["mean"], s["err"], s["error"]
         out["plateau"]["u2"] = [plateau(x) for x in u2]
+    out["plateau_over_seeds"] = {k: plateau_over_seeds(v) for k, v in out["plateau"].items()}
     # a liquid's <u^2> from the lattice sites grows without bound: its plateau is not asked for
     solid = out["Psi_6"] >= SOLID_PSI6
-    out["steady"] = all(p["steady"] for p in out["plateau"]["psi_6"]) and (
-        not solid or all(p["steady"] for p in out["plateau"].get("u2", [])))
+    combined = out["plateau_over_seeds"]
+    out["steady"] = combined["psi_6"]["steady"] and (
+        not solid or "u2" not in combined or combined["u2"]["steady"])
     q0 = [np.asarray(r.summary["q0"], dtype=np.float64) for r in runs]
     out["q0_sq"] = float(np.mean([q @ q for q in q0]))
     out["defect_fraction"] = float(np.mean([r.summary["defect_fraction"] for r in runs]))

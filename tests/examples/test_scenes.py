@@ -156,6 +156,31 @@ def test_u2_law_affine_fit_recovers_the_growth_rate_past_an_offset():
     assert abs(fit["C_f_affine"] - 0.0054) < 4 * fit["C_f_affine_err"]
 
 
+def test_plateau_over_seeds_fails_a_steady_point_at_its_nominal_rate():
+    """4 seeds of a stationary series (white noise, 100 frames, 5 blocks per half): the
+    combined test fails near its nominal 2-sigma rate (~5 %, a little more from the 4 degrees
+    of freedom of each block error), where asking every seed to pass fails ~25 %; a drift
+    of 1.5 sigma across the series is caught."""
+    rng = np.random.default_rng(11)
+    trials = 600
+
+    def rates(drift: float) -> tuple[float, float]:
+        combined = per_seed = 0
+        for _ in range(trials):
+            series = rng.standard_normal((4, 100)) + drift * np.arange(100) / 100
+            tests = [sr.plateau(x) for x in series]
+            combined += not sr.plateau_over_seeds(tests)["steady"]
+            per_seed += not all(t["steady"] for t in tests)
+        return combined / trials, per_seed / trials
+
+    steady, every_seed = rates(0.0)
+    # binomial sd of a 600-trial rate near 0.07 is 0.01: the bounds are > 3 sd away
+    assert 0.02 < steady < 0.12, steady
+    assert every_seed > 0.2, every_seed
+    caught, _ = rates(1.5)
+    assert caught > 0.9, caught
+
+
 def test_cq0_r(scheduler, outputs):
     s = run("cq0_r", scheduler, outputs)
     for model in ("pabp", "jtvm"):
