@@ -115,8 +115,19 @@ def test_analyse_only_reproduces(module, run):
     module.main([*TINY, "-o", str(root / "sweep"), "--results", str(again), "--analyse-only",
                  "--no-figure"])
     d = json.loads((again / "small_q_exponent_N256_f0.1.json").read_text())
+    # the same frames give the same numbers up to the order of the threaded sums of the
+    # non-uniform FFT (finufft's spreader with 2 threads): 1e-9 relative, not bit for bit
+    def close(a, b) -> bool:
+        if isinstance(a, dict):
+            return a.keys() == b.keys() and all(close(a[k], b[k]) for k in a)
+        if isinstance(a, list):
+            return len(a) == len(b) and all(close(x, y) for x, y in zip(a, b, strict=True))
+        if isinstance(a, float):
+            return a == pytest.approx(b, rel=1e-9, abs=1e-300)
+        return a == b
+
     for key in ("S", "S_err", "S_linear_response", "slope_measured", "convergence"):
-        assert d[key] == c[key], key
+        assert close(d[key], c[key]), key
 
 
 def test_too_few_blocks_is_refused_before_a_run(module, tmp_path):
