@@ -299,6 +299,26 @@ def u2_series(run: Run) -> np.ndarray:
     return np.array([mean_u2(displacements(p[None], traj.reference)) for p in pos])
 
 
+#: Where the linear response of :mod:`openactive.theory` holds (README, ``benchmarks/RESULTS.md``):
+#: the disk crystal up to an applied f ~ 0.04-0.05; the vertex tiling at s0 = 3.72 only for
+#: f of order 1e-4 (its shear modulus is 2.3e-3).
+LINEAR_F_MAX = {"abp": 0.05, "pabp": 0.05, "jtvm": 1e-4, "spvm": 1e-4}
+
+
+def disk_response(run: Run):
+    """The fit-free :class:`openactive.theory.DiskLinearResponse` of a disk run (its n_x, n_y,
+    f, tau, model and conventions), and its applied f (force_prefactor * f)."""
+    from openactive import theory
+
+    scene = run.trajectory().scene
+    prefactor = float(run.metadata.get("conventions", {}).get(
+        "force_prefactor", scene.get("force_prefactor", 1.0)))
+    f = float(scene["f"])
+    lr = theory.DiskLinearResponse(int(scene["n_x"]), int(scene["n_y"]), f, float(scene["tau"]),
+                                   scene["model"], prefactor=prefactor, D_r=scene.get("D_r"))
+    return lr, f * prefactor
+
+
 def correlation_tail(run: Run, fraction: float = 0.5, n_frames: int = 10) -> dict[str, Any]:
     """C_6 and C_q0 averaged over every pair with r in [fraction r_max, r_max] (r_max =
     min(Lx, Ly) / 2), one frame at a time over at most ``n_frames`` static frames.

@@ -14,12 +14,42 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 import _scene_runner as sr  # noqa: E402
 
 MODELS = ("pabp", "abp")
 N_SHELLS = 10
+
+
+def linear_response(run: sr.Run, q_radial: np.ndarray) -> tuple[dict, tuple]:
+    """The fit-free linear response's S(q) (:func:`sr.disk_response`) on the run's shells:
+    its small-q exponent over the same :data:`N_SHELLS`, the slowest relaxation time of the
+    crystal's modes tau_slow = zeta / min_q eigenvalue(D(q)) against the run's steady window
+    (its second half), and whether the applied f is inside the linear range; and its
+    ``(q, S)`` shells inside the Brillouin zone (for the figure)."""
+    from openactive.analysis import radial_average
+    from openactive.summary import small_q_slope
+
+    lr, applied = sr.disk_response(run)
+    dq = float(run.summary["options"]["dq"])  # the shells of the run's own analysis
+    q = lr.q.reshape(-1, 2)
+    S = lr.structure_factor.reshape(-1)
+    size = np.linalg.norm(q, axis=-1)
+    keep = (size > 0) & (size <= float(np.max(q_radial)) + dq)
+    qs, Ss = radial_average(q[keep], S[keep], dq)
+    n = N_SHELLS  # the fit's shells (the theory's q stop at the Brillouin zone's edge)
+    if len(qs) < n or len(q_radial) < n or not np.allclose(qs[:n], q_radial[:n]):
+        raise RuntimeError(f"{run.directory.name}: the linear response's shells are not the run's")
+    fit = small_q_slope(qs[:n], Ss[:n], N_SHELLS)
+    tau_slow = float(lr.zeta / np.linalg.eigvalsh(lr.dynamical_matrix(q[size > 0])).min())
+    duration = float(run.metadata.get("time", 0.0))
+    return ({"sq_exponent": fit["slope"], "fit_q_range": fit["q_range"],
+             "in_linear_range": bool(applied <= sr.LINEAR_F_MAX[lr.model]),
+             "tau_slow": tau_slow, "steady_window_over_tau_slow": 0.5 * duration / tau_slow},
+            (qs, Ss))
 
 
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
@@ -31,6 +61,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
     def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
         structures = [r.npz("structure") for r in runs]
+        lr, (q_lr, S_lr) = linear_response(runs[0], structures[0]["q_radial"])
         fits = [small_q_slope(s["q_radial"], s["S_radial"], N_SHELLS) for s in structures]
         slopes = [fit["slope"] for fit in fits]
         spread = sr.over_seeds(slopes) if len(runs) > 1 else None
@@ -45,8 +76,8 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
             "fit_q_range": fits[0]["q_range"], "fit_shells": fits[0]["n_shells"],
             "phase": "solid" if order["Psi_6"] >= sr.SOLID_PSI6 else "liquid",
             "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
-            "steady": order["steady"],
-        }, (f, applied, structures[0]["q_radial"], structures[0]["S_radial"]))
+            "steady": order["steady"], "linear_response": lr,
+        }, (f, applied, structures[0]["q_radial"], structures[0]["S_radial"], q_lr, S_lr))
 
     for model in MODELS:
         points, curves = sr.over_f(parts[model], point)
@@ -57,19 +88,24 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
-    """S(q)/f^2 of every run on log-log axes with q^2 and q^0 guides."""
+    """S(q)/f^2 of every run on log-log axes with q^2 and q^0 guides, and the fit-free linear
+    response (thin line) of the solids inside its range."""
     plt = sr.pyplot()
-    import numpy as np
 
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     c = 0
     for model in MODELS:
-        for (f, applied, q, S), p in zip(arrays[model], summary["models"][model]["points"],
-                                         strict=True):
+        N = summary["parts"][model]["N"][0]
+        for (f, applied, q, S, q_lr, S_lr), p in zip(
+                arrays[model], summary["models"][model]["points"], strict=True):
             ok = (q > 0) & (S > 0)
             ax.loglog(q[ok], S[ok] / applied**2, ".", ms=3, color=f"C{c}",
-                      label=f"{model} f = {f:g} ({p['phase']}): "
+                      label=f"{model} N = {N} f = {f:g} ({p['phase']}): "
                             rf"$q^{{{p['sq_exponent']:.2f} \pm {p['sq_exponent_err']:.2f}}}$")
+            lr = p["linear_response"]
+            if p["phase"] == "solid" and lr["in_linear_range"]:
+                ax.loglog(q_lr, S_lr / applied**2, "-", lw=0.8, color=f"C{c}",
+                          label=rf"linear response (no fit): $q^{{{lr['sq_exponent']:.2f}}}$")
             c += 1
     q = np.geomspace(0.15, 1.0, 10)
     ax.loglog(q, 30 * q**2, "k--", lw=0.8, label=r"$q^2$")
@@ -78,8 +114,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.set_ylabel(r"$S(q) / f^2$ (applied f)")
     ax.set_xlim(right=3.0)
     ax.legend(frameon=False, fontsize=7)
-    N = summary["parts"]["pabp"]["N"][0]
-    ax.set_title(f"S(q)/f^2, N = {N} ({sr.preset_label(summary)})", fontsize=10)
+    ax.set_title(f"S(q)/f^2 ({sr.preset_label(summary)})", fontsize=10)
     return sr.save_figure(fig, out, "sq_over_f2.png")
 
 

@@ -13,7 +13,7 @@ the weighted least-squares covariance, chi^2 per K - 2 degrees of freedom), whos
 growth rate whatever the size-independent offset the one-parameter law forces to zero.
 Per point also the fit-free linear response of :mod:`openactive.theory` at the same N, f, tau
 and conventions, with the ratio measured / predicted; it is drawn (thin lines) only where it
-holds (:data:`LINEAR_F_MAX`): the disks, not the tissues at f = 0.02.
+holds (:data:`sr.LINEAR_F_MAX`): the disks, not the tissues at f = 0.02.
 """
 
 from __future__ import annotations
@@ -63,30 +63,25 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
     }
 
 
-#: Where the linear response of :mod:`openactive.theory` holds (README, ``benchmarks/RESULTS.md``):
-#: the disk crystal up to an applied f ~ 0.04-0.05; the vertex tiling at s0 = 3.72 only for
-#: f of order 1e-4 (its shear modulus is 2.3e-3).
-LINEAR_F_MAX = {"abp": 0.05, "pabp": 0.05, "jtvm": 1e-4, "spvm": 1e-4}
-
-
 def linear_response(run: sr.Run) -> dict:
     """The fit-free linear-response <u^2> of the run's model at its N, f, tau and conventions
-    (:func:`openactive.theory.disk_u2` / :func:`~openactive.theory.vertex_u2`), and whether its
-    applied f is inside the linear range."""
+    (:func:`sr.disk_response` / :func:`openactive.theory.vertex_u2`), and whether its applied
+    f is inside the linear range (:data:`sr.LINEAR_F_MAX`)."""
     from openactive import theory
 
-    meta = run.metadata
-    conv = meta.get("conventions", {})
     scene = run.trajectory().scene
-    model, n_x, n_y = scene["model"], int(scene["n_x"]), int(scene["n_y"])
-    f, tau = float(scene["f"]), float(scene["tau"])
-    prefactor = float(conv.get("force_prefactor", scene.get("force_prefactor", 1.0)))
+    model = scene["model"]
     if model in ("abp", "pabp"):
-        u2 = theory.disk_u2(n_x, n_y, f, tau, model, prefactor=prefactor, D_r=scene.get("D_r"))
+        lr, applied = sr.disk_response(run)
+        u2 = lr.u2
     else:
-        u2 = theory.vertex_u2(n_x, n_y, f * prefactor, tau, model, D_r=scene.get("D_r"))
-    return {"u2": float(u2), "applied_f": f * prefactor,
-            "in_linear_range": bool(f * prefactor <= LINEAR_F_MAX[model])}
+        prefactor = float(run.metadata.get("conventions", {}).get(
+            "force_prefactor", scene.get("force_prefactor", 1.0)))
+        applied = float(scene["f"]) * prefactor
+        u2 = theory.vertex_u2(int(scene["n_x"]), int(scene["n_y"]), applied,
+                              float(scene["tau"]), model, D_r=scene.get("D_r"))
+    return {"u2": float(u2), "applied_f": applied,
+            "in_linear_range": bool(applied <= sr.LINEAR_F_MAX[model])}
 
 
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:

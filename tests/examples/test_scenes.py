@@ -217,6 +217,12 @@ def test_sq_over_f2(scheduler, outputs):
     assert abp["sq_exponent"] < 2 * abp["sq_exponent_err"], abp
     for p in (solid, abp):
         assert p["fit_q_range"][0] > 0 and p["fit_shells"] >= 3
+        # the fit-free linear response on the same shells: its exponent is the measured one
+        # within 3 of its errors (both solids are at the linear range's edge, applied f = 0.05)
+        lr = p["linear_response"]
+        assert lr["in_linear_range"] and lr["fit_q_range"] == p["fit_q_range"]
+        assert abs(p["sq_exponent"] - lr["sq_exponent"]) < 3 * p["sq_exponent_err"], (p, lr)
+        assert lr["tau_slow"] > 0
 
 
 def test_dynamics(scheduler, outputs):
