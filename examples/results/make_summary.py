@@ -18,7 +18,8 @@ the runs and their analyses, one core each, summed over the parts used) and from
 - ``melting_interval``: where Psi_6 crosses 1/2 on the f grid: pABP and jtVM from
   ``order_vs_f``, ABP from ``c6_cq0_vs_f`` (its f grid through ABP melting);
 - ``sq_exponent`` (+ ``_err``, ``_q_range``): the small-q exponent of S(q) (``sq_over_f2``),
-  pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05.
+  pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05, with
+  ``sq_exponent_linear_response``: the fit-free linear response's over the same shells;
 
 - ``beyond_the_study`` (issue 8 §4): the small-q exponent of S(q) of jtVM and SPVM at
   N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
@@ -118,6 +119,8 @@ def build() -> dict:
             p = point(pts, HEADLINE_F[model])
             e.values.update(sq_exponent=p["sq_exponent"], sq_exponent_err=p["sq_exponent_err"],
                             sq_exponent_q_range=p["fit_q_range"], sq_phase=p["phase"])
+            if "linear_response" in p:  # the fit-free prediction on the same shells
+                e.values["sq_exponent_linear_response"] = p["linear_response"]["sq_exponent"]
             names = ["sq_exponent"]
             if model == "pabp":
                 liquid = point(pts, 0.2)
