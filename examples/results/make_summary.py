@@ -26,6 +26,8 @@ the runs and their analyses, one core each, summed over the parts used) and from
   next to the fit-free linear response's exponent over the same shells
   (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs.
 
+- ``presets``: per scene and part, the preset of its committed summary.
+
 f is in the study's convention (pABP: the applied force is f / 2, SPEC §1).
 """
 
@@ -132,7 +134,19 @@ def build() -> dict:
             e.use(sq, model, names)
         out[model] = e.done()
     out["beyond_the_study"] = beyond()
+    out["presets"] = presets()
     return out
+
+
+def presets() -> dict:
+    """Scene -> part -> the preset its committed summary used (``"small"`` or ``"paper"``), for
+    every ``runs/<scene>.json``: what is at the study's sizes so far."""
+    table = {}
+    for path in sorted(RUNS.glob("*.json")):
+        summary = json.loads(path.read_text())
+        table[path.stem] = {part: prov.get("preset", summary["preset"])
+                            for part, prov in summary.get("parts", {}).items()}
+    return table
 
 
 def _slope(fit: dict) -> dict:
