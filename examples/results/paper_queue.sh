@@ -10,9 +10,11 @@
 # then analyses them (the parts not named run at the small preset). Interrupt it at any time
 # and start it again: finished points are skipped, the others resume from their checkpoints.
 # Each part's progress goes to runs/examples/logs/<scene>_<part>.log, and one line per part
-# started and ended to runs/examples/logs/queue.log. Costs on 2 cores (one worker each), from
-# the sweep dry-runs (openactive sweep --dry-run) times ~1.5 for the analysis of each run:
-# minutes 8, 35, 45, 20, 35, 70, 120, 15, 90, 250, 290, 130, 230, 450.
+# started and ended to runs/examples/logs/queue.log. Wall minutes on 2 cores (one worker
+# each) in queue order: measured 7, 25, 29, 20 for the first four (2026-12, numba route); the
+# rest from their dry-runs (openactive sweep --dry-run) times 1.4, the measured ratio (the
+# dry-run leaves out each run's analysis): 32, 65, 115, 16, 85, 240, 270, 120, 215, 425
+# (about 28 h in all).
 set -u
 cd "$(dirname "$0")/../.."
 QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp u2_vs_N/abp
