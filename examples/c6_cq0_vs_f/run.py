@@ -1,7 +1,7 @@
 """SPEC §5 "C_6(r), C_q0(r) vs f": bond-orientational and translational correlations of ABP
 and pABP through melting, at the largest N of the preset.
 
-    python examples/c6_cq0_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/c6_cq0_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per model and f: C_6(r) and C_q0(r) (``analysis/correlation.npz``), their tails (the average
 over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, error over

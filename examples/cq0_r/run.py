@@ -3,7 +3,7 @@ a constant exp(-|q0|^2 <u^2>_inf / 2) for pair-wise activity (pABP, jtVM; true l
 order), a power law r^(-eta), eta = |q0|^2 C^f / 2, for particle-wise activity (ABP, SPVM);
 the constants come from the fits of <u^2>(N) (``examples/u2_vs_N``), not from C_q0.
 
-    python examples/cq0_r/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/cq0_r/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 It runs (or reuses: same sweep files and default output directory) the runs of
 ``examples/u2_vs_N`` and reads their ``analysis/correlation.npz``. Per model: the tail of C_q0

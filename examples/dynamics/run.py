@@ -1,7 +1,7 @@
 """SPEC §5 "dynamics": where ABP and pABP melt, seen in their dynamics: F_s(k, t) and MSD(t)
 (SPEC §4, k = 2 pi / D along x, centre of mass removed, every origin of the steady window).
 
-    python examples/dynamics/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/dynamics/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per model and f: the relaxation time tau_alpha (F_s first below 1/e, linear interpolation in
 log t; none if F_s stays above it over the window: arrested), the long-time MSD slope (a power

@@ -1,7 +1,7 @@
 """SPEC §5 "MSD vs f": the mean-square displacement of the order-vs-f runs (jtVM N = 108,
 pABP), arrested (a plateau at 2 <u^2>) in the solid, diffusive (slope 1) in the liquid.
 
-    python examples/msd_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/msd_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 It runs (or reuses: same sweep files, same default output directory) the runs of
 ``examples/order_vs_f`` and reads their ``analysis/dynamics.npz``. Per f: MSD(t) (SPEC §4,

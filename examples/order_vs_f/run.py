@@ -1,7 +1,7 @@
 """SPEC §5 "order vs f": Psi_6 and Psi_q0 of jtVM (N = 108) and pABP against f, dropping
 together at melting.
 
-    python examples/order_vs_f/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/order_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per f: Psi_6, Psi_q0 and <u^2> over the steady window (the run's second half) with their errors
 (over seeds, or block errors of one seed), the plateau tests of |psi_6|(t) and <u^2>(t), and

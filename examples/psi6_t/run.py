@@ -1,7 +1,7 @@
 """SPEC §5 "psi_6(t)": |<psi_6>|(t) of pABP at the study's f = 0.11 and 0.112 from the
 perfect lattice: is a steady state reached?
 
-    python examples/psi6_t/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/psi6_t/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run), the
 plateau tests of |psi_6|(t) and <u^2>(t) over the steady window (its two halves agree within

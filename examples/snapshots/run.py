@@ -1,7 +1,7 @@
 """SPEC §5 "snapshots": pABP at the study's f = 0.1 (solid), 0.112 (coexistence) and 0.15
 (liquid), coloured by arg psi_6, arg psi_q0 and the coordination z_i.
 
-    python examples/snapshots/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/snapshots/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per f: Psi_6, Psi_q0 (errors: seeds or blocks) and the defect fraction (z_i != 6) of the last
 static frame, which the snapshots show.

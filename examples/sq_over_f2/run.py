@@ -1,7 +1,7 @@
 """SPEC §5 "S(q)/f^2": S(0) > 0 for particle-wise ABP, S ~ q^2 (hyperuniform) for pair-wise
 pABP, in its solid and in its liquid.
 
-    python examples/sq_over_f2/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/sq_over_f2/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per run: the radial S(q) (``analysis/structure.npz``, shells dq = 0.01, SPEC §4), divided by
 the applied f^2 (f times force_prefactor, so that both models share one scale), and its

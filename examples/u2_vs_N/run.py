@@ -1,7 +1,7 @@
 """SPEC §5 "<u^2> vs N": pair-wise activity (pABP, jtVM) keeps <u^2> finite as N grows,
 particle-wise activity (ABP, SPVM) makes it grow as C^f log sqrt(N).
 
-    python examples/u2_vs_N/run.py --preset small|paper [-o DIR] [--publish]
+    python examples/u2_vs_N/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per model and N: <u^2> over the steady window with its error (seeds, or blocks of one seed)
 and the plateau tests. Per model: :func:`openactive.analysis.u2_fit` weighted by 1/err^2 over
