@@ -504,7 +504,8 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
         The summary (as written to ``OUT/<scene>/summary.json``).
     """
     presets = part_presets(scene, preset, paper)
-    label = preset if set(presets.values()) <= {preset} else "mixed"
+    used = set(presets.values())
+    label = used.pop() if len(used) == 1 else ("mixed" if used else preset)
 
     def root(p: str) -> Path:
         return Path(out) if out is not None else default_output(scene, p)
@@ -545,11 +546,12 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
     t_run = time.perf_counter() - t0
     result = scene.analyse(parts, preset)
     arrays = result.pop("_arrays", {})
-    paper_parts = sorted(n for n, p in presets.items() if p == "paper" and preset != "paper")
+    paper_parts = sorted(n for n, p in presets.items() if p == "paper" and label == "mixed")
     summary = {
         "scene": scene.name,
         "preset": label,
-        "command": (f"python examples/{scene.name}/run.py --preset {preset}"
+        "command": (f"python examples/{scene.name}/run.py --preset "
+                    f"{preset if label == 'mixed' else label}"
                     + (f" --paper {' '.join(paper_parts)}" if paper_parts else "")),
         "parts": {name: p.provenance() for name, p in parts.items()},
         **result,

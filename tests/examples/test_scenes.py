@@ -296,8 +296,10 @@ def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, mo
     assert {k: v["preset"] for k, v in summary["parts"].items()} == {"a": "smoke", "b": "paper"}
     assert (tmp_path / "runs/examples/fake-mixed/fake/summary.json").is_file()
     assert sr.preset_label(summary) == "paper: b; smoke: a"
-    # every part at paper is the paper preset, not a mix
+    # every part at paper is the paper preset, not a mix, however it was asked for
     assert sr.run_scene(fake, "paper", tmp_path / "o", client=object())["preset"] == "paper"
+    every = sr.run_scene(fake, "small", tmp_path / "o", client=object(), paper=["a", "b"])
+    assert every["preset"] == "paper" and every["command"].endswith("run.py --preset paper")
     with pytest.raises(ValueError, match="--paper c: scene 'fake' has the parts a, b"):
         sr.part_presets(fake, "small", ["c"])
     with pytest.raises(ValueError, match="preset 'huge'"):
