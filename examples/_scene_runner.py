@@ -305,7 +305,7 @@ def u2_series(run: Run) -> np.ndarray:
 LINEAR_F_MAX = {"abp": 0.05, "pabp": 0.05, "jtvm": 1e-4, "spvm": 1e-4}
 
 
-def disk_response(run: Run):
+def disk_response(run: Run) -> tuple[Any, float]:
     """The fit-free :class:`openactive.theory.DiskLinearResponse` of a disk run (its n_x, n_y,
     f, tau, model and conventions), and its applied f (force_prefactor * f)."""
     from openactive import theory
