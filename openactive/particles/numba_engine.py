@@ -107,16 +107,15 @@ class NumbaDiskEngine(DiskEngineBase):
             self._force(self._gx, self._gy)
             if m.scheme == "euler":
                 DRIFT[p](self._x, self._y, self._gx, self._gy, h, self._x, self._y,
-                                 Lx, Ly, self._xw, self._yw)
+                         Lx, Ly, self._xw, self._yw)
                 ROTATE[p](self._theta, self._noise, s, self._cos, self._sin)
             else:
-                DRIFT[p](self._x, self._y, self._gx, self._gy, h, self._xs,
-                                 self._ys, Lx, Ly, self._xw, self._yw)
+                DRIFT[p](self._x, self._y, self._gx, self._gy, h, self._xs, self._ys,
+                         Lx, Ly, self._xw, self._yw)
                 ROTATE[p](self._theta, self._noise, s, self._cos, self._sin)
                 self._force(self._g2x, self._g2y)
-                DRIFT2[p](self._x, self._y, self._gx, self._gy, self._g2x,
-                                  self._g2y, 0.5 * h, self._x, self._y, Lx, Ly, self._xw,
-                                  self._yw)
+                DRIFT2[p](self._x, self._y, self._gx, self._gy, self._g2x, self._g2y, 0.5 * h,
+                          self._x, self._y, Lx, Ly, self._xw, self._yw)
             self._step += 1
 
     step = run
