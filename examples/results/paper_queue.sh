@@ -11,10 +11,12 @@
 # and start it again: finished points are skipped, the others resume from their checkpoints.
 # Each part's progress goes to runs/examples/logs/<scene>_<part>.log, and one line per part
 # started and ended to runs/examples/logs/queue.log. Wall minutes on 2 cores (one worker
-# each) in queue order: measured 7, 25, 29, 20 for the first four (2026-12, numba route); the
-# rest from their dry-runs (openactive sweep --dry-run) times 1.4, the measured ratio (the
-# dry-run leaves out each run's analysis): 32, 65, 115, 16, 85, 240, 270, 120, 215, 425
-# (about 28 h in all).
+# each) in queue order, measured (2026-12, numba route) or, in brackets, the dry-run's
+# estimate (openactive sweep --dry-run) times 1.4, the measured ratio (the dry-run leaves out
+# each run's analysis and the sweep's tail): 7, 25, 29, 20, 26, ~75, [23], 16, [17], [48],
+# [54], [24], [42], [85]: about 8 h in all. The disk parts stepped with Euler dt = 0.02 up to
+# u2_vs_N/abp and snapshots, and with dt = 0.1 since (5x fewer steps, for a bias of at most
+# 0.16 % through melting: benchmarks/RESULTS.md, scene-dt).
 set -u
 cd "$(dirname "$0")/../.."
 QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp u2_vs_N/abp
