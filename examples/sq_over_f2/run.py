@@ -28,7 +28,7 @@ def linear_response(run: sr.Run, q_radial: np.ndarray) -> tuple[dict, tuple]:
     """The fit-free linear response's S(q) (:func:`sr.disk_response`) on the run's shells:
     its small-q exponent over the same :data:`N_SHELLS`, the slowest relaxation time of the
     crystal's modes tau_slow = zeta / min_q eigenvalue(D(q)) against the run's steady window
-    (its second half), and whether the applied f is inside the linear range; and its
+    (its second half), the applied f and whether it is inside the linear range; and its
     ``(q, S)`` shells inside the Brillouin zone (for the figure)."""
     from openactive.analysis import radial_average
     from openactive.summary import small_q_slope
@@ -46,7 +46,7 @@ def linear_response(run: sr.Run, q_radial: np.ndarray) -> tuple[dict, tuple]:
     fit = small_q_slope(qs[:n], Ss[:n], N_SHELLS)
     tau_slow = float(lr.zeta / np.linalg.eigvalsh(lr.dynamical_matrix(q[size > 0])).min())
     duration = float(run.metadata.get("time", 0.0))
-    return ({"sq_exponent": fit["slope"], "fit_q_range": fit["q_range"],
+    return ({"applied_f": applied, "sq_exponent": fit["slope"], "fit_q_range": fit["q_range"],
              "in_linear_range": bool(applied <= sr.LINEAR_F_MAX[lr.model]),
              "tau_slow": tau_slow, "steady_window_over_tau_slow": 0.5 * duration / tau_slow},
             (qs, Ss))
@@ -66,7 +66,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         slopes = [fit["slope"] for fit in fits]
         spread = sr.over_seeds(slopes) if len(runs) > 1 else None
         order = sr.order_point(runs)
-        applied = f * runs[0].metadata["conventions"].get("force_prefactor", 1.0)
+        applied = lr.pop("applied_f")  # force_prefactor * f, as the theory applied it
         return ({
             "applied_f": applied,
             "sq_exponent": sum(slopes) / len(slopes),

@@ -44,8 +44,9 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
     # the affine law b + C log sqrt(N): C is the growth rate whatever the size-independent
     # offset (short-wavelength modes, SPEC §3's "C^f log(L/a)" holds up to a constant)
     design = np.column_stack([np.ones_like(x), x])
-    cov = np.linalg.inv(design.T @ (w[:, None] * design)) if N.size > 2 else np.full((2, 2),
-                                                                                    np.nan)
+    # the weighted covariance (from the errors alone) needs 2 sizes; chi^2/dof needs 3
+    cov = np.linalg.inv(design.T @ (w[:, None] * design)) if N.size >= 2 else np.full((2, 2),
+                                                                                     np.nan)
     affine_err = float(np.sqrt(cov[1, 1]))
     return {
         "N_range": [int(N.min()), int(N.max())],
@@ -57,7 +58,7 @@ def u2_law(N, u2, err, q0_sq: float) -> dict:
         "eta": fit.eta, "eta_err": q0_sq * float(np.sqrt(1.0 / np.sum(w * x * x))) / 2.0,
         "C_f_affine": fit.slope, "C_f_affine_err": affine_err,
         "affine_offset": fit.intercept,
-        "affine_chi2_dof": fit.affine_residual / max(N.size - 2, 1),
+        "affine_chi2_dof": fit.affine_residual / (N.size - 2) if N.size > 2 else math.nan,
         "eta_affine": q0_sq * fit.slope / 2.0, "eta_affine_err": q0_sq * affine_err / 2.0,
         "q0_sq": q0_sq, "preferred": fit.preferred,
     }

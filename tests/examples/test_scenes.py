@@ -154,6 +154,12 @@ def test_u2_law_affine_fit_recovers_the_growth_rate_past_an_offset():
     # the data are the affine law plus noise of the stated errors: chi^2/dof of order 1
     assert fit["affine_chi2_dof"] < 5 and fit["C_f_chi2_dof"] > 5
     assert abs(fit["C_f_affine"] - 0.0054) < 4 * fit["C_f_affine_err"]
+    # two sizes: the line through both, with the covariance of the errors; no chi^2 is left
+    two = law(N[[0, -1]], u2[[0, -1]], err[[0, -1]], 45.6)
+    (slope, _), cov = np.polyfit(x[[0, -1]], u2[[0, -1]], 1, w=1 / err[[0, -1]], cov="unscaled")
+    assert two["C_f_affine"] == pytest.approx(slope, rel=1e-9)
+    assert two["C_f_affine_err"] == pytest.approx(math.sqrt(cov[0, 0]), rel=1e-9)
+    assert math.isnan(two["affine_chi2_dof"])
 
 
 def test_plateau_over_seeds_fails_a_steady_point_at_its_nominal_rate():
