@@ -109,6 +109,9 @@ def build() -> dict:
             keys.append("q0_sq")
         e.values.update({k: fit[k] for k in keys})
         e.values["u2_fit_N_range"] = fit["N_range"]
+        if "linear_response" in fit:  # the same fits of the fit-free prediction
+            e.values.update({f"{k}_linear_response": fit["linear_response"][k]
+                             for k in keys if k in fit["linear_response"]})
         e.use(u2, model, keys)
         if model in ("pabp", "jtvm"):
             e.values["melting_interval"] = order["models"][model]["melting_interval"]

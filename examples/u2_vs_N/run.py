@@ -32,6 +32,10 @@ MODELS = ("pabp", "jtvm", "abp", "spvm")
 PAIR_WISE = ("pabp", "jtvm")
 
 
+#: the fits also made of the linear response's <u^2>(N), in ``fit["linear_response"]``
+LR_FIT_KEYS = ("u2_inf", "C_f", "eta", "C_f_affine", "eta_affine", "affine_offset")
+
+
 def u2_law(N, u2, err, q0_sq: float) -> dict:
     """Both fits of <u^2>(N) with standard errors, chi^2/dof, the range, and eta."""
     from openactive.analysis import u2_fit
@@ -99,7 +103,13 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
             points.append(point)
         N = [p["N"] for p in points]
         q0_sq = points[-1]["q0_sq"]  # the largest N's Bragg peak
-        fit = u2_law(N, [p["u2"] for p in points], [p["u2_err"] for p in points], q0_sq)
+        err = [p["u2_err"] for p in points]
+        fit = u2_law(N, [p["u2"] for p in points], err, q0_sq)
+        if all(p["linear_response"]["in_linear_range"] for p in points):
+            # the same fits of the fit-free prediction, at the same N with the same weights:
+            # what the measured constant or growth rate should be, crossover and offset included
+            pred = u2_law(N, [p["linear_response"]["u2"] for p in points], err, q0_sq)
+            fit["linear_response"] = {k: pred[k] for k in LR_FIT_KEYS}
         out["models"][model] = {"points": points, "fit": fit,
                                 "all_steady": all(p["steady"] for p in points),
                                 "expected": "constant" if model in PAIR_WISE else "log"}

@@ -134,6 +134,19 @@ def test_u2_vs_N(scheduler, outputs):
     assert abs(p[-1]["u2"] - p[0]["u2"]) < 0.15 * p[0]["u2"]
     a = s["models"]["abp"]["points"]
     assert a[-1]["u2"] - a[0]["u2"] > 3 * math.hypot(a[-1]["u2_err"], a[0]["u2_err"])
+    # the disks are in their linear range: the same affine fit of the linear response's <u^2>,
+    # with the measured errors as weights (checked against numpy.polyfit), sits beside the fit
+    for model in ("pabp", "abp"):
+        m = s["models"][model]
+        x = np.log(np.sqrt([p["N"] for p in m["points"]]))
+        lr = [p["linear_response"]["u2"] for p in m["points"]]
+        w = 1 / np.array([p["u2_err"] for p in m["points"]])
+        slope, offset = np.polyfit(x, lr, 1, w=w)
+        pred = m["fit"]["linear_response"]
+        assert pred["C_f_affine"] == pytest.approx(slope, rel=1e-9, abs=1e-15)
+        assert pred["affine_offset"] == pytest.approx(offset, rel=1e-9, abs=1e-15)
+        assert pred["u2_inf"] == pytest.approx(np.sum(w**2 * lr) / np.sum(w**2), rel=1e-9)
+    assert "linear_response" not in s["models"]["jtvm"]["fit"]  # far outside its linear range
 
 
 def test_u2_law_affine_fit_recovers_the_growth_rate_past_an_offset():
