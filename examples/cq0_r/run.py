@@ -91,6 +91,10 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
                 ax.semilogx(rr, anchor * (rr / lo) ** -m["predicted_eta"], "--", color=f"C{c}",
                           lw=1, label=rf"$r^{{-\eta}}$, $\eta = |q_0|^2 C^f/2$ = "
                                       f"{m['predicted_eta']:.3g}")
+                if "predicted_eta_affine" in m:  # from the affine law's growth rate
+                    ax.semilogx(rr, anchor * (rr / lo) ** -m["predicted_eta_affine"], ":",
+                                color=f"C{c}", lw=1, label=rf"$\eta$ (affine $C^f$) = "
+                                                          f"{m['predicted_eta_affine']:.3g}")
         ax.set_xlabel("r")
         ax.xaxis.set_minor_formatter(NullFormatter())
         ax.legend(frameon=False, fontsize=7)
