@@ -22,34 +22,42 @@ import _scene_runner as sr  # noqa: E402
 
 
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
-    """Per f: the series, the plateau tests, and when the plateau is reached."""
+    """Per f: the series (the seed mean, and each seed's), the plateau tests, and when the
+    seed mean first comes within 3 errors of the steady window's mean."""
     part = parts["pabp"]
     points, curves = [], []
     for f in part.values("f"):
         runs = part.select(f=f)
         order = sr.order_point(runs)
-        ts = runs[0].npz("timeseries")
-        t, psi6 = ts["t"], ts["psi6"]
+        series = [r.npz("timeseries") for r in runs]
+        t = series[0]["t"]
+        if any(not np.array_equal(ts["t"], t) for ts in series):
+            raise RuntimeError(f"f = {f}: the seeds' time series are not on one time grid")
+        psi6 = np.mean([ts["psi6"] for ts in series], axis=0)  # the seed mean
         band = 3.0 * max(order["Psi_6_err"], 1e-12)
         inside = np.flatnonzero(np.abs(psi6 - order["Psi_6"]) <= band)
         points.append({
-            "f": f, "t": t, "psi6": psi6,
+            "f": f, "t": t, "psi6": psi6, "seeds": [int(r.row["seed"]) for r in runs],
+            "psi6_per_seed": [ts["psi6"] for ts in series],
             "t_plateau": float(t[inside[0]]) if inside.size else None,
             **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err", "u2",
                                      "u2_err", "plateau", "steady")},
         })
-        curves.append((f, t, psi6, order["Psi_6"], order["Psi_6_err"]))
+        curves.append((f, t, [ts["psi6"] for ts in series], order["Psi_6"], order["Psi_6_err"]))
     return {"points": points, "all_steady": all(p["steady"] for p in points),
             "_arrays": {"curves": curves}}
 
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
-    """|psi_6|(t) per f with the steady window's mean +- error."""
+    """|psi_6|(t) per f and seed with the steady window's mean +- error over the seeds."""
     plt = sr.pyplot()
 
     fig, ax = plt.subplots(figsize=(6, 3.8))
-    for c, (f, t, psi6, mean, err) in enumerate(arrays["curves"]):
-        ax.plot(t, psi6, "o-", ms=3, color=f"C{c}", label=f"f = {f:g}")
+    for c, (f, t, per_seed, mean, err) in enumerate(arrays["curves"]):
+        for k, psi6 in enumerate(per_seed):
+            ax.plot(t, psi6, "o-" if k == 0 else "s--", ms=3 if k == 0 else 2, lw=1,
+                    color=f"C{c}", label=f"f = {f:g}" + (", each seed" if len(per_seed) > 1
+                                                         else "") if k == 0 else None)
         ax.axhspan(mean - err, mean + err, color=f"C{c}", alpha=0.25)
     ax.axvspan(t[len(t) // 2], t[-1], color="0.92", zorder=0, label="steady window")
     ax.set_xlabel("t")

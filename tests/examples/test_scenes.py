@@ -268,6 +268,8 @@ def test_psi6_t(scheduler, outputs):
         assert 0.5 < p["psi6"][-1] < 1.0  # disordered a little, still a solid at N = 256
         assert isinstance(p["steady"], bool) and p["plateau"]["psi_6"][0]["first"][1] > 0
         assert p["t_plateau"] is not None and p["t_plateau"] < p["t"][-1]
+        assert len(p["psi6_per_seed"]) == len(p["seeds"]) >= 1  # the series is their mean
+        assert np.allclose(p["psi6"], np.mean(p["psi6_per_seed"], axis=0), rtol=0, atol=1e-12)
 
 
 def test_theory(outputs):
