@@ -5,8 +5,9 @@ perfect lattice: is a steady state reached?
 
 Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run), the
 plateau tests of |psi_6|(t) and <u^2>(t) over the steady window (its two halves agree within
-2 combined block errors), Psi_6 and <u^2> with errors, and t_plateau, the first time the series
-is within 3 block errors of the steady window's mean.
+2 combined block errors), Psi_6 and <u^2> with errors, and t_plateau, the first time the seed
+mean is within 3 errors (over seeds, or blocks for one seed) of the steady window's mean; None
+when the ordered start itself is within that band (the seeds too far apart for a plateau time).
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         points.append({
             "f": f, "t": t, "psi6": psi6, "seeds": [int(r.row["seed"]) for r in runs],
             "psi6_per_seed": [ts["psi6"] for ts in series],
-            "t_plateau": float(t[inside[0]]) if inside.size else None,
+            # None when the ordered start itself is inside the band: then the seeds differ too
+            # much for a plateau time to mean anything
+            "t_plateau": float(t[inside[0]]) if inside.size and inside[0] > 0 else None,
             **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err", "u2",
                                      "u2_err", "plateau", "steady")},
         })
