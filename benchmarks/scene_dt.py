@@ -38,6 +38,7 @@ from _results import machine, write_section  # noqa: E402
 import openactive  # noqa: E402
 from openactive.analysis.dynamics import msd, self_intermediate_scattering  # noqa: E402
 from openactive.analysis.order import global_order, hexatic  # noqa: E402
+from openactive.analysis.spectrum import displacements, mean_u2  # noqa: E402
 
 RAW = Path(__file__).with_name("scene_dt.json")
 #: the scenes' f (the study's convention: pABP force_prefactor = 0.5) across melting
@@ -77,7 +78,7 @@ def measure(model: str, f: float, dt: float, seed: int, t_burn: float, t_sample:
     if m > 1:  # the fine run's noise, step by step (NumbaDiskEngine draws from (seed, 1))
         sim.engine._rng = SummedNormals((seed, 1), m)
     reference = sim.state().positions
-    every = int(round(FRAME / dt))
+    every = scene.output_every
     sim.run(int(round(t_burn / dt)))
     frames, psi = [], []
     for _ in range(int(round(t_sample / FRAME)) + 1):
@@ -86,10 +87,8 @@ def measure(model: str, f: float, dt: float, seed: int, t_burn: float, t_sample:
         psi.append(global_order(hexatic(state.positions, state.box)[0]))
         sim.run(every)
     traj = np.array(frames)
-    u = traj - reference
-    u -= u.mean(axis=1, keepdims=True)
     lag, fs_lag = (np.array([int(round(t / FRAME))]) for t in (LAG, FS_LAG))
-    return {"psi6": float(np.mean(psi)), "u2": float(np.mean(np.sum(u * u, axis=2))),
+    return {"psi6": float(np.mean(psi)), "u2": mean_u2(displacements(traj, reference)),
             "msd": float(msd(traj, lag)[1][0]),
             "fs": float(self_intermediate_scattering(traj, math.pi, fs_lag)[1][0])}
 

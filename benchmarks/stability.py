@@ -185,6 +185,7 @@ def dt_near_melting(quick: bool) -> list[dict]:
     against dt (Euler, N = 256, 6 seeds): the time-step error where the crystal is nonlinear,
     which the O(f^2) prediction does not cover."""
     from openactive.analysis.order import global_order, hexatic
+    from openactive.analysis.spectrum import displacements, mean_u2
 
     R, T = (2, 100.0) if quick else (6, 1000.0)
     rows = []
@@ -201,9 +202,7 @@ def dt_near_melting(quick: bool) -> list[dict]:
                 for k in range(int(T)):
                     sim.run(every)
                     pos = sim.state().positions
-                    u = pos - ref
-                    u -= u.mean(axis=0)
-                    vals.append(np.mean(np.sum(u * u, axis=1)))
+                    vals.append(mean_u2(displacements(pos, ref)))
                     if k % 20 == 0:
                         psi.append(global_order(hexatic(pos, sim.state().box)[0]))
                 u2s.append(np.mean(vals))
