@@ -34,19 +34,20 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         t = series[0]["t"]
         if any(not np.array_equal(ts["t"], t) for ts in series):
             raise RuntimeError(f"f = {f}: the seeds' time series are not on one time grid")
-        psi6 = np.mean([ts["psi6"] for ts in series], axis=0)  # the seed mean
+        per_seed = [ts["psi6"] for ts in series]
+        psi6 = np.mean(per_seed, axis=0)  # the seed mean
         band = 3.0 * max(order["Psi_6_err"], 1e-12)
         inside = np.flatnonzero(np.abs(psi6 - order["Psi_6"]) <= band)
         points.append({
             "f": f, "t": t, "psi6": psi6, "seeds": [int(r.row["seed"]) for r in runs],
-            "psi6_per_seed": [ts["psi6"] for ts in series],
+            "psi6_per_seed": per_seed,
             # None when the ordered start itself is inside the band: then the seeds differ too
             # much for a plateau time to mean anything
             "t_plateau": float(t[inside[0]]) if inside.size and inside[0] > 0 else None,
             **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err", "u2",
                                      "u2_err", "plateau", "steady")},
         })
-        curves.append((f, t, [ts["psi6"] for ts in series], order["Psi_6"], order["Psi_6_err"]))
+        curves.append((f, t, per_seed, order["Psi_6"], order["Psi_6_err"]))
     return {"points": points, "all_steady": all(p["steady"] for p in points),
             "_arrays": {"curves": curves}}
 
@@ -57,10 +58,10 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for c, (f, t, per_seed, mean, err) in enumerate(arrays["curves"]):
-        for k, psi6 in enumerate(per_seed):
+        label = f"f = {f:g}, each seed" if len(per_seed) > 1 else f"f = {f:g}"
+        for k, psi6 in enumerate(per_seed):  # the first seed solid, the others dashed
             ax.plot(t, psi6, "o-" if k == 0 else "s--", ms=3 if k == 0 else 2, lw=1,
-                    color=f"C{c}", label=f"f = {f:g}" + (", each seed" if len(per_seed) > 1
-                                                         else "") if k == 0 else None)
+                    color=f"C{c}", label=label if k == 0 else None)
         ax.axhspan(mean - err, mean + err, color=f"C{c}", alpha=0.25)
     ax.axvspan(t[len(t) // 2], t[-1], color="0.92", zorder=0, label="steady window")
     ax.set_xlabel("t")
