@@ -305,14 +305,21 @@ def u2_series(run: Run) -> np.ndarray:
 LINEAR_F_MAX = {"abp": 0.05, "pabp": 0.05, "jtvm": 1e-4, "spvm": 1e-4}
 
 
+def force_prefactor(run: Run) -> float:
+    """The run's force_prefactor (applied f = force_prefactor * f, SPEC §1): from its metadata's
+    conventions, else its scene, else 1."""
+    scene = run.trajectory().scene
+    return float(run.metadata.get("conventions", {}).get(
+        "force_prefactor", scene.get("force_prefactor", 1.0)))
+
+
 def disk_response(run: Run) -> tuple[Any, float]:
     """The fit-free :class:`openactive.theory.DiskLinearResponse` of a disk run (its n_x, n_y,
     f, tau, model and conventions), and its applied f (force_prefactor * f)."""
     from openactive import theory
 
     scene = run.trajectory().scene
-    prefactor = float(run.metadata.get("conventions", {}).get(
-        "force_prefactor", scene.get("force_prefactor", 1.0)))
+    prefactor = force_prefactor(run)
     f = float(scene["f"])
     lr = theory.DiskLinearResponse(int(scene["n_x"]), int(scene["n_y"]), f, float(scene["tau"]),
                                    scene["model"], prefactor=prefactor, D_r=scene.get("D_r"))

@@ -80,9 +80,7 @@ def linear_response(run: sr.Run) -> dict:
         lr, applied = sr.disk_response(run)
         u2 = lr.u2
     else:
-        prefactor = float(run.metadata.get("conventions", {}).get(
-            "force_prefactor", scene.get("force_prefactor", 1.0)))
-        applied = float(scene["f"]) * prefactor
+        applied = float(scene["f"]) * sr.force_prefactor(run)
         u2 = theory.vertex_u2(int(scene["n_x"]), int(scene["n_y"]), applied,
                               float(scene["tau"]), model, D_r=scene.get("D_r"))
     return {"u2": float(u2), "applied_f": applied,
