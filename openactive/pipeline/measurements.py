@@ -16,8 +16,10 @@ from openactive.analysis import (
     Correlation,
     DisplacementSpectrum,
     StaticStructureFactor,
+    displacements,
     global_order,
     hexatic,
+    mean_u2,
     msd,
     self_intermediate_scattering,
     translational,
@@ -175,10 +177,14 @@ def dynamics(run, k: float | None, steady_fraction: float) -> dict:
 
 
 def timeseries(run) -> dict:
-    """|<psi_6>|(t) over frames spread across the run: ``timeseries.npz``."""
+    """|<psi_6>|(t), the defect fraction (z_i != 6) and <u^2>(t) (from the reference sites,
+    centre-of-mass drift removed) over frames spread across the run: ``timeseries.npz``."""
     psi6_of(run, run.series)
     ts = np.array([global_order(run.psi6[t][0]) for t in run.series])
-    _save(run, "timeseries.npz", frames=run.series, t=run.times[run.series], psi6=ts)
+    defects = np.array([np.mean(run.psi6[t][1] != 6) for t in run.series])
+    u2 = np.array([mean_u2(displacements(run.positions[t], run.reference)) for t in run.series])
+    _save(run, "timeseries.npz", frames=run.series, t=run.times[run.series], psi6=ts,
+          defect_fraction=defects, u2=u2)
     if run.figures:
         from openactive.figures import plot_order_timeseries, save
 

@@ -122,7 +122,8 @@ def analyze_run(
 
     Returns:
         The summary, as written to ``summary.json`` (``"files"``: the written files, relative
-        to ``directory``; ``"options"``: the options used).
+        to ``directory``; ``"options"``: the options used; ``"what"``: the measurements it
+        holds, this analysis's and those an earlier one left in the file).
 
     Raises:
         SimulationError: the directory is missing, not a run directory, or corrupt.
@@ -208,7 +209,8 @@ def analyze_run(
     # an analysis of some measurements keeps the scalars an earlier run wrote for the others
     previous = _previous_summary(summary_path)
     previous.pop("directory", None)  # written by earlier versions: an absolute path
-    merged = {**previous, **summary,
+    done = [w for w in WHAT if w in set(previous.get("what", [])) | set(names)]
+    merged = {**previous, **summary, "what": done,
               "files": sorted(set(previous.get("files", [])) | set(files))}
     atomic_write_text(summary_path, json.dumps(merged, indent=2, sort_keys=True) + "\n")
     return merged

@@ -10,12 +10,15 @@ from openactive.errors import SimulationError
 from openactive.pipeline import DEFAULT_WHAT, WHAT, analyze_run
 
 
-def write_run(directory, n_x=16, n_y=16, frames=8, amp=0.05, seed=0, model="pabp"):
-    """A fluctuating crystal: lattice sites plus small random displacements."""
+def write_run(directory, n_x=16, n_y=16, frames=8, amp=0.05, seed=0, model="pabp", pos=None):
+    """A fluctuating crystal: lattice sites plus small random displacements (or the
+    ``(frames, N, 2)`` positions ``pos``)."""
     a = 1.9046
     r0, box = triangular_lattice(n_x, n_y, a)
     rng = np.random.default_rng(seed)
-    pos = r0[None] + amp * rng.standard_normal((frames,) + r0.shape)
+    if pos is None:
+        pos = r0[None] + amp * rng.standard_normal((frames,) + r0.shape)
+    frames = len(pos)
     directory.mkdir(parents=True, exist_ok=True)
     (directory / "scene.toml").write_text(f'model = "{model}"\nseed = 1\n')
     np.savez(directory / "reference.npz", r0=r0, box=np.array(box), n_x=n_x, n_y=n_y)
@@ -71,6 +74,34 @@ def test_what_subset_and_movie(tmp_path):
     out = run / "analysis"
     assert (out / "movie.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert not (out / "structure.npz").exists()
+    # a later analysis of another measurement keeps the earlier ones in "what"
+    again = analyze_run(run, what=["order"], progress=False, figures=False)
+    assert again["what"] == ["order", "timeseries", "movie"]
+    assert "Psi_6" in again and "psi6_timeseries_last" in again
+
+
+def test_timeseries_defects_and_u2(tmp_path):
+    """Frames with known answers: the lattice (no defect, <u^2> = 0), the lattice shifted
+    with a wave u_i = A cos(q.r_i^0) e_x on a lattice wavevector (no defect, <u^2> = A^2 / 2
+    exactly, the shift being drift), and Poisson points, whose Voronoi cells are hexagons
+    with probability 0.29447 (the Poisson-Voronoi value)."""
+    n_x = n_y = 32
+    r0, box = triangular_lattice(n_x, n_y, 1.9046)
+    q = 2 * np.pi * 3 / box[0]
+    wave = r0 + np.array([0.3, -0.2]) + np.column_stack([0.1 * np.cos(q * r0[:, 0]),
+                                                         np.zeros(len(r0))])
+    poisson = np.random.default_rng(4).uniform(0, 1, r0.shape) * np.array(box)
+    run = tmp_path / "run"
+    write_run(run, n_x=n_x, n_y=n_y, pos=np.stack([r0, wave, poisson]))
+    analyze_run(run, what=["timeseries"], progress=False, figures=False)
+    with np.load(run / "analysis" / "timeseries.npz") as ts:
+        assert ts["frames"].tolist() == [0, 1, 2]
+        assert ts["defect_fraction"][:2].tolist() == [0.0, 0.0]
+        # 1024 cells: binomial error sqrt(0.294 * 0.706 / 1024) = 0.014 (scatter over 10
+        # seeds: 0.016, mean 0.705); 4 such errors
+        assert ts["defect_fraction"][2] == pytest.approx(1 - 0.29447, abs=0.065)
+        np.testing.assert_allclose(ts["u2"][:2], [0.0, 0.1**2 / 2], atol=1e-12)
+        assert ts["psi6"][0] == pytest.approx(1.0, abs=1e-12)
 
 
 def test_unknown_name_lists_the_valid_ones(tmp_path):
