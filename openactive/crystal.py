@@ -145,6 +145,28 @@ def reciprocal_vectors(a: float = 1.0) -> np.ndarray:
     return 2 * np.pi * np.linalg.inv(A).T
 
 
+def nearest_lattice_vector(d: np.ndarray, a: float) -> np.ndarray:
+    """The triangular-lattice vector ``n_1 e_1 + n_2 e_2`` (integers n, spacing ``a``)
+    nearest to each of ``d`` [length], ``(..., 2)``: the site a displaced particle is closest
+    to, relative to its own. The nearest one is a corner of the cell of the (e_1, e_2)
+    parallelogram grid that holds ``d`` (the grid's triangles are acute).
+
+    Returns:
+        ``(..., 2) numpy.ndarray`` [length], the same shape as ``d``.
+    """
+    d = np.asarray(d, dtype=np.float64)
+    A = bond_vectors(a)[:2]  # rows e_1, e_2
+    base = np.floor(d @ np.linalg.inv(A))  # d = c @ A: c = d @ A^-1, its cell's corner
+    best = np.zeros_like(d)
+    best_r2 = np.full(d.shape[:-1], np.inf)
+    for corner in ((0, 0), (1, 0), (0, 1), (1, 1)):
+        R = (base + np.asarray(corner, dtype=np.float64)) @ A
+        r2 = np.sum((d - R) ** 2, axis=-1)
+        closer = r2 < best_r2
+        best[closer], best_r2[closer] = R[closer], r2[closer]
+    return best
+
+
 # ----------------------------------------------------------------------------- modes
 
 

@@ -178,3 +178,25 @@ def test_shape_errors_name_the_rule():
         crystal.lattice_wavevectors(4, 0)
     with pytest.raises(ValueError, match="site grid"):
         crystal.lattice_fft(np.zeros((4, 5)), 4, 4)
+
+
+def test_nearest_lattice_vector_against_a_brute_force_search():
+    """The nearest of every n_1 e_1 + n_2 e_2 with |n| <= 14 (all within reach of
+    |d| <= 6 sqrt(2) a), for random points over many cells, the sites themselves and a point
+    half-way between two sites."""
+    a = 1.7
+    rng = np.random.default_rng(3)
+    d = rng.uniform(-6 * a, 6 * a, (2000, 2))
+    E = crystal.bond_vectors(a)
+    sites = np.array([n1 * E[0] + n2 * E[1] for n1, n2 in itertools.product(range(-14, 15),
+                                                                              repeat=2)])
+    nearest = sites[np.argmin(((d[:, None] - sites[None]) ** 2).sum(-1), axis=1)]
+    got = crystal.nearest_lattice_vector(d, a)
+    np.testing.assert_allclose(got, nearest, atol=1e-12)
+    assert got.shape == d.shape
+    # sites map to themselves, and a stack keeps its shape
+    np.testing.assert_allclose(crystal.nearest_lattice_vector(sites[None], a)[0], sites,
+                               atol=1e-12)
+    # half-way between two sites either is nearest: the distance is what is unique
+    mid = 0.5 * (E[0] + E[1])[None]
+    assert np.hypot(*(mid - crystal.nearest_lattice_vector(mid, a))[0]) == pytest.approx(a / 2)

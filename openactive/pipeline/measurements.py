@@ -25,7 +25,7 @@ from openactive.analysis import (
     translational,
 )
 from openactive.atomic import atomic_save_npz
-from openactive.crystal import mean_distance
+from openactive.crystal import mean_distance, nearest_lattice_vector
 from openactive.errors import SimulationError
 from openactive.parameters import DISK_MODELS, VERTEX_MODELS
 from openactive.tissue import new_edges
@@ -177,14 +177,25 @@ def dynamics(run, k: float | None, steady_fraction: float) -> dict:
 
 
 def timeseries(run) -> dict:
-    """|<psi_6>|(t), the defect fraction (z_i != 6) and <u^2>(t) (from the reference sites,
-    centre-of-mass drift removed) over frames spread across the run: ``timeseries.npz``."""
+    """Over frames spread across the run, ``timeseries.npz``: |<psi_6>|(t), the defect
+    fraction (z_i != 6), <u^2>(t) from the reference sites (centre-of-mass drift removed), and
+    how much of it is particles that changed site: ``hopped_fraction``, the fraction of
+    particles nearer another lattice site than their own (u_i past its site's Voronoi cell),
+    and ``u2_nearest_site``, <u^2> of the displacements from the nearest site
+    (:func:`openactive.crystal.nearest_lattice_vector`, spacing Lx / n_x), recentred."""
     psi6_of(run, run.series)
     ts = np.array([global_order(run.psi6[t][0]) for t in run.series])
     defects = np.array([np.mean(run.psi6[t][1] != 6) for t in run.series])
-    u2 = np.array([mean_u2(displacements(run.positions[t], run.reference)) for t in run.series])
+    a = run.box[0] / run.traj.n_x
+    u2, hopped, u2_site = (np.empty(len(run.series)) for _ in range(3))
+    for k, t in enumerate(run.series):
+        u = displacements(run.positions[t], run.reference)
+        hop = nearest_lattice_vector(u, a)
+        site = u - hop
+        u2[k], u2_site[k] = mean_u2(u), mean_u2(site - site.mean(axis=0))
+        hopped[k] = np.mean(np.any(hop != 0.0, axis=-1))
     _save(run, "timeseries.npz", frames=run.series, t=run.times[run.series], psi6=ts,
-          defect_fraction=defects, u2=u2)
+          defect_fraction=defects, u2=u2, hopped_fraction=hopped, u2_nearest_site=u2_site)
     if run.figures:
         from openactive.figures import plot_order_timeseries, save
 

@@ -80,28 +80,42 @@ def test_what_subset_and_movie(tmp_path):
     assert "Psi_6" in again and "psi6_timeseries_last" in again
 
 
-def test_timeseries_defects_and_u2(tmp_path):
+def test_timeseries_defects_u2_and_hops(tmp_path):
     """Frames with known answers: the lattice (no defect, <u^2> = 0), the lattice shifted
     with a wave u_i = A cos(q.r_i^0) e_x on a lattice wavevector (no defect, <u^2> = A^2 / 2
-    exactly, the shift being drift), and Poisson points, whose Voronoi cells are hexagons
-    with probability 0.29447 (the Poisson-Voronoi value)."""
+    exactly, the shift being drift), the wave with one row moved on by 2 sites and one
+    particle swapped with its neighbour (a perfect crystal again: no defect, and <u^2> from
+    the nearest sites that of the wave), and Poisson points, whose Voronoi cells are
+    hexagons with probability 0.29447 (the Poisson-Voronoi value)."""
     n_x = n_y = 32
-    r0, box = triangular_lattice(n_x, n_y, 1.9046)
+    a = 1.9046
+    r0, box = triangular_lattice(n_x, n_y, a)
     q = 2 * np.pi * 3 / box[0]
     wave = r0 + np.array([0.3, -0.2]) + np.column_stack([0.1 * np.cos(q * r0[:, 0]),
                                                          np.zeros(len(r0))])
+    slipped = wave.copy()
+    slipped[5 * n_x:6 * n_x] += [2 * a, 0.0]  # row 5 on by two sites (periodic in x)
+    slipped[[0, 1]] = slipped[[1, 0]]  # particles 0 and 1 swap sites
     poisson = np.random.default_rng(4).uniform(0, 1, r0.shape) * np.array(box)
     run = tmp_path / "run"
-    write_run(run, n_x=n_x, n_y=n_y, pos=np.stack([r0, wave, poisson]))
+    write_run(run, n_x=n_x, n_y=n_y, pos=np.stack([r0, wave, slipped, poisson]))
     analyze_run(run, what=["timeseries"], progress=False, figures=False)
     with np.load(run / "analysis" / "timeseries.npz") as ts:
-        assert ts["frames"].tolist() == [0, 1, 2]
-        assert ts["defect_fraction"][:2].tolist() == [0.0, 0.0]
-        # 1024 cells: binomial error sqrt(0.294 * 0.706 / 1024) = 0.014 (scatter over 10
-        # seeds: 0.016, mean 0.705); 4 such errors
-        assert ts["defect_fraction"][2] == pytest.approx(1 - 0.29447, abs=0.065)
+        assert ts["frames"].tolist() == [0, 1, 2, 3]
+        assert ts["defect_fraction"][:3].tolist() == [0.0, 0.0, 0.0]
+        # hops: none, none, the row and the two swapped particles
+        np.testing.assert_array_equal(ts["hopped_fraction"][:3], [0, 0, (n_x + 2) / len(r0)])
+        # from the nearest site, each particle keeps a wave value (the swap trades two):
+        # the same <u^2> as the wave's
+        np.testing.assert_allclose(ts["u2_nearest_site"][:3], [0.0, 0.1**2 / 2, 0.1**2 / 2],
+                                   atol=1e-12)
+        # from the sites, the row's 2a counts: <u^2> grows by (2a)^2 n_x / N minus its drift
+        assert ts["u2"][2] > ts["u2"][1] + 0.9 * (2 * a) ** 2 * n_x / len(r0)
         np.testing.assert_allclose(ts["u2"][:2], [0.0, 0.1**2 / 2], atol=1e-12)
         assert ts["psi6"][0] == pytest.approx(1.0, abs=1e-12)
+        # 1024 cells: binomial error sqrt(0.294 * 0.706 / 1024) = 0.014 (scatter over 10
+        # seeds: 0.016, mean 0.705); 4 such errors
+        assert ts["defect_fraction"][3] == pytest.approx(1 - 0.29447, abs=0.065)
 
 
 def test_unknown_name_lists_the_valid_ones(tmp_path):
