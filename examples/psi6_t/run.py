@@ -3,11 +3,14 @@ perfect lattice: is a steady state reached?
 
     python examples/psi6_t/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
-Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run), the
-plateau tests of |psi_6|(t) and <u^2>(t) over the steady window (its two halves agree within
-2 combined block errors), Psi_6 and <u^2> with errors, and t_plateau, the first time the seed
-mean is within 3 errors (over seeds, or blocks for one seed) of the steady window's mean; None
-when the ordered start itself is within that band (the seeds too far apart for a plateau time).
+Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run) of
+|psi_6|, the defect fraction, <u^2> from the lattice sites, the fraction of particles that
+changed site and <u^2> from the nearest site; the plateau tests of |psi_6|(t) and <u^2>(t)
+over the steady window (its two halves agree within 2 combined block errors), and of <u^2>
+from the nearest site over the series' second half; Psi_6 and <u^2> with errors, and
+t_plateau, the first time the seed mean is within 3 errors (over seeds, or blocks for one
+seed) of the steady window's mean; None when the ordered start itself is within that band
+(the seeds too far apart for a plateau time).
 """
 
 from __future__ import annotations
@@ -20,6 +23,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 import _scene_runner as sr  # noqa: E402
+
+#: The series of ``timeseries.npz`` beside |psi_6| (``openactive.pipeline`` measurement
+#: ``timeseries``): how much of <u^2> is particles that changed site.
+SITE_SERIES = ("defect_fraction", "u2", "hopped_fraction", "u2_nearest_site")
 
 
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
@@ -34,8 +41,17 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         t = series[0]["t"]
         if any(not np.array_equal(ts["t"], t) for ts in series):
             raise RuntimeError(f"f = {f}: the seeds' time series are not on one time grid")
+        missing = [str(r.directory) for r, ts in zip(runs, series, strict=True)
+                   if any(k not in ts for k in SITE_SERIES)]
+        if missing:
+            raise RuntimeError(f"f = {f}: timeseries.npz has no {', '.join(SITE_SERIES)} (an "
+                               "older analysis): run `openactive analyze DIR --what "
+                               f"timeseries` on {', '.join(missing)}")
         per_seed = [ts["psi6"] for ts in series]
         psi6 = np.mean(per_seed, axis=0)  # the seed mean
+        sites = {k: [ts[k] for ts in series] for k in SITE_SERIES}
+        late = slice(len(t) // 2, None)  # the series' second half, the steady window's time
+        site_plateau = [sr.plateau(x[late]) for x in sites["u2_nearest_site"]]
         band = 3.0 * max(order["Psi_6_err"], 1e-12)
         inside = np.flatnonzero(np.abs(psi6 - order["Psi_6"]) <= band)
         points.append({
@@ -46,30 +62,50 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
             "t_plateau": float(t[inside[0]]) if inside.size and inside[0] > 0 else None,
             **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err", "u2",
                                      "u2_err", "plateau", "steady")},
+            **{f"{k}_per_seed": v for k, v in sites.items()},
+            "u2_nearest_site_plateau": site_plateau,
+            "u2_nearest_site_plateau_over_seeds": sr.plateau_over_seeds(site_plateau),
         })
-        curves.append((f, t, per_seed, order["Psi_6"], order["Psi_6_err"]))
+        curves.append((f, t, per_seed, order["Psi_6"], order["Psi_6_err"], sites))
     return {"points": points, "all_steady": all(p["steady"] for p in points),
             "_arrays": {"curves": curves}}
 
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
-    """|psi_6|(t) per f and seed with the steady window's mean +- error over the seeds."""
+    """Per f and seed (the first seed solid, the others dashed), against t: |psi_6| with the
+    steady window's mean +- error over the seeds; <u^2> from the lattice sites and from the
+    nearest site; the fractions of particles that changed site and of defects (z != 6)."""
     plt = sr.pyplot()
 
-    fig, ax = plt.subplots(figsize=(6, 3.8))
-    for c, (f, t, per_seed, mean, err) in enumerate(arrays["curves"]):
+    fig, axes = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
+    for c, (f, t, per_seed, mean, err, sites) in enumerate(arrays["curves"]):
         label = f"f = {f:g}, each seed" if len(per_seed) > 1 else f"f = {f:g}"
-        for k, psi6 in enumerate(per_seed):  # the first seed solid, the others dashed
-            ax.plot(t, psi6, "o-" if k == 0 else "s--", ms=3 if k == 0 else 2, lw=1,
-                    color=f"C{c}", label=label if k == 0 else None)
-        ax.axhspan(mean - err, mean + err, color=f"C{c}", alpha=0.25)
-    ax.axvspan(t[len(t) // 2], t[-1], color="0.92", zorder=0, label="steady window")
-    ax.set_xlabel("t")
-    ax.set_ylabel(r"$|\langle\psi_6\rangle|(t)$")
+        for k in range(len(per_seed)):
+            style = {"color": f"C{c}", "lw": 1, "ls": "-" if k == 0 else "--"}
+            first = {"label": label} if k == 0 else {}
+            axes[0].plot(t, per_seed[k], marker="o" if k == 0 else "s",
+                         ms=3 if k == 0 else 2, **style, **first)
+            later = slice(1, None)  # t = 0 is the lattice: 0 on a log axis
+            axes[1].semilogy(t[later], sites["u2"][k][later], **style)
+            axes[1].semilogy(t[later], sites["u2_nearest_site"][k][later], marker=".", ms=3,
+                             **style)
+            axes[2].semilogy(t[later], np.maximum(sites["hopped_fraction"][k][later], 1e-5),
+                             **style)
+            axes[2].semilogy(t[later], np.maximum(sites["defect_fraction"][k][later], 1e-5),
+                             marker=".", ms=3, **style)
+        axes[0].axhspan(mean - err, mean + err, color=f"C{c}", alpha=0.25)
+    for ax in axes:
+        ax.axvspan(t[len(t) // 2], t[-1], color="0.92", zorder=0)
+    axes[0].plot([], [], color="0.8", lw=6, label="steady window")
+    axes[0].set_ylabel(r"$|\langle\psi_6\rangle|(t)$")
+    axes[0].legend(frameon=False, fontsize=8)
+    axes[1].set_ylabel(r"$\langle u^2\rangle$: from the sites (lines), nearest site (dots)",
+                       fontsize=8)
+    axes[2].set_ylabel("changed site (lines), z != 6 (dots)\n(floor 1e-5 = none)", fontsize=8)
+    axes[2].set_xlabel("t")
     N = summary["parts"]["pabp"]["N"][0]
-    ax.set_title(f"pABP N = {N} from the lattice ({sr.preset_label(summary)}; study's f)",
-                 fontsize=10)
-    ax.legend(frameon=False, fontsize=8)
+    axes[0].set_title(f"pABP N = {N} from the lattice ({sr.preset_label(summary)}; study's f)",
+                      fontsize=10)
     return sr.save_figure(fig, out, "psi6_t.png")
 
 

@@ -270,6 +270,15 @@ def test_psi6_t(scheduler, outputs):
         assert p["t_plateau"] is not None and p["t_plateau"] < p["t"][-1]
         assert len(p["psi6_per_seed"]) == len(p["seeds"]) >= 1  # the series is their mean
         assert np.allclose(p["psi6"], np.mean(p["psi6_per_seed"], axis=0), rtol=0, atol=1e-12)
+        # from the nearest site <u^2> can only be smaller (|u - hop| <= |u|, recentring
+        # lowers it further), and equal where no particle changed site
+        for u2, site, hop in zip(p["u2_per_seed"], p["u2_nearest_site_per_seed"],
+                                 p["hopped_fraction_per_seed"], strict=True):
+            u2, site, hop = map(np.asarray, (u2, site, hop))
+            assert u2.shape == site.shape == hop.shape == (len(p["t"]),)
+            assert np.all(site <= u2 + 1e-12) and np.all((hop >= 0) & (hop <= 1))
+            np.testing.assert_allclose(site[hop == 0], u2[hop == 0], rtol=1e-12, atol=0)
+        assert p["u2_nearest_site_plateau_over_seeds"]["n_seeds"] == len(p["seeds"])
 
 
 def test_theory(outputs):
