@@ -1,9 +1,10 @@
 """Analysis library: every measurement of SPEC §4 on frames, NumPy arrays in and out.
 
 Structure: :func:`structure_factor`, :func:`radial_average`, :func:`first_peak`.
-Displacements: :func:`displacements`, :func:`displacement_spectrum`, :func:`mean_u2`,
-:func:`u2_fit`. Order: :func:`hexatic`, :func:`translational`, :func:`global_order`,
-:func:`order_timeseries`, :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
+Displacements: :func:`displacements`, :func:`nearest_site_displacements`,
+:func:`displacement_spectrum`, :func:`mean_u2`, :func:`u2_fit`. Order: :func:`hexatic`,
+:func:`translational`, :func:`global_order`, :func:`order_timeseries`,
+:func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
 
 Accumulating objects in the manner of freud, for averages over frames:
@@ -33,6 +34,7 @@ from openactive.analysis.spectrum import (
     displacement_spectrum,
     displacements,
     mean_u2,
+    nearest_site_displacements,
 )
 from openactive.analysis.structure import (
     StaticStructureFactor,
@@ -58,6 +60,7 @@ __all__ = [
     "log_lags",
     "mean_u2",
     "msd",
+    "nearest_site_displacements",
     "order_timeseries",
     "radial_average",
     "reciprocal_grid",

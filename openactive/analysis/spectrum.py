@@ -15,7 +15,13 @@ from openactive.analysis._compute import Compute
 from openactive.analysis._fft import fft
 from openactive.analysis.structure import radial_average
 from openactive.analysis.system import from_system
-from openactive.crystal import lattice_box, lattice_fft, lattice_wavevectors, minimum_image
+from openactive.crystal import (
+    lattice_box,
+    lattice_fft,
+    lattice_wavevectors,
+    minimum_image,
+    nearest_lattice_vector,
+)
 
 
 def displacements(
@@ -49,6 +55,31 @@ def mean_u2(displacements: np.ndarray) -> float:
     """<u^2> = mean over sites (and frames) of |u_i|^2 [length^2] (SPEC §3)."""
     u = np.asarray(displacements, dtype=np.float64)
     return float(np.mean(np.sum(u * u, axis=-1)))
+
+
+def nearest_site_displacements(
+    displacements: np.ndarray, a: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Displacements from each particle's nearest lattice site, and who changed site.
+
+    ``u_i - R_i``, ``R_i`` the triangular-lattice vector (spacing ``a``) nearest to ``u_i``
+    (:func:`openactive.crystal.nearest_lattice_vector`), recentred to zero mean: a particle
+    that moved on by a lattice vector, exchanging sites with others, adds nothing. This is the
+    crystal's elastic displacement while its particles trade places; ``u_i`` itself counts
+    every such move.
+
+    Args:
+        displacements: ``(..., N, 2)`` u_i [length] (:func:`displacements`).
+        a: lattice spacing [length], ``Lx / n_x`` of the reference crystal.
+
+    Returns:
+        ``(u_site (..., N, 2) [length], changed (..., N) bool)``: ``changed`` marks R_i != 0,
+        the particles nearer another site than their own.
+    """
+    u = np.asarray(displacements, dtype=np.float64)
+    R = nearest_lattice_vector(u, a)
+    site = u - R
+    return site - site.mean(axis=-2, keepdims=True), np.any(R != 0.0, axis=-1)
 
 
 def lattice_modes(displacements: np.ndarray, n_x: int, n_y: int) -> np.ndarray:

@@ -21,11 +21,12 @@ from openactive.analysis import (
     hexatic,
     mean_u2,
     msd,
+    nearest_site_displacements,
     self_intermediate_scattering,
     translational,
 )
 from openactive.atomic import atomic_save_npz
-from openactive.crystal import mean_distance, nearest_lattice_vector
+from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
 from openactive.parameters import DISK_MODELS, VERTEX_MODELS
 from openactive.tissue import new_edges
@@ -182,7 +183,7 @@ def timeseries(run) -> dict:
     how much of it is particles that changed site: ``hopped_fraction``, the fraction of
     particles nearer another lattice site than their own (u_i past its site's Voronoi cell),
     and ``u2_nearest_site``, <u^2> of the displacements from the nearest site
-    (:func:`openactive.crystal.nearest_lattice_vector`, spacing Lx / n_x), recentred."""
+    (:func:`openactive.analysis.nearest_site_displacements`, spacing Lx / n_x)."""
     psi6_of(run, run.series)
     ts = np.array([global_order(run.psi6[t][0]) for t in run.series])
     defects = np.array([np.mean(run.psi6[t][1] != 6) for t in run.series])
@@ -190,10 +191,8 @@ def timeseries(run) -> dict:
     u2, hopped, u2_site = (np.empty(len(run.series)) for _ in range(3))
     for k, t in enumerate(run.series):
         u = displacements(run.positions[t], run.reference)
-        hop = nearest_lattice_vector(u, a)
-        site = u - hop
-        u2[k], u2_site[k] = mean_u2(u), mean_u2(site - site.mean(axis=0))
-        hopped[k] = np.mean(np.any(hop != 0.0, axis=-1))
+        site, changed = nearest_site_displacements(u, a)
+        u2[k], u2_site[k], hopped[k] = mean_u2(u), mean_u2(site), np.mean(changed)
     _save(run, "timeseries.npz", frames=run.series, t=run.times[run.series], psi6=ts,
           defect_fraction=defects, u2=u2, hopped_fraction=hopped, u2_nearest_site=u2_site)
     if run.figures:

@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from openactive import crystal
-from openactive.analysis import displacement_spectrum, displacements, mean_u2
+from openactive.analysis import (
+    displacement_spectrum,
+    displacements,
+    mean_u2,
+    nearest_site_displacements,
+)
 from openactive.crystal import triangular_lattice
 
 
@@ -94,3 +99,19 @@ def test_displacement_spectrum_object_accumulates_frames():
     assert "n_x=6, n_y=4" in repr(ds)
     with pytest.raises(ValueError, match="lattice"):
         DisplacementSpectrum(r0[:-1], n_x, n_y, box)
+
+
+def test_nearest_site_displacements_undo_moves_by_lattice_vectors():
+    """Small displacements, then some particles moved on by random lattice vectors, frame by
+    frame in a stack: the nearest-site displacements are the small ones (recentred), and
+    ``changed`` marks exactly the moved particles."""
+    a = 1.3
+    rng = np.random.default_rng(5)
+    small = 0.2 * a * rng.uniform(-1, 1, (3, 400, 2))  # |u| < a / 2 (0.28 a at most)
+    E = crystal.bond_vectors(a)
+    n = rng.integers(-3, 4, (3, 400, 2)) * (rng.random((3, 400, 1)) < 0.3)
+    moved = small + n[..., :1] * E[0] + n[..., 1:] * E[1]
+    site, changed = nearest_site_displacements(moved, a)
+    np.testing.assert_allclose(site, small - small.mean(axis=1, keepdims=True), atol=1e-12)
+    np.testing.assert_array_equal(changed, np.any(n != 0, axis=-1))
+    assert 0.2 < changed.mean() < 0.35
