@@ -289,14 +289,25 @@ def power_law(x: Sequence[float], y: Sequence[float], lo: float, hi: float) -> d
             "amplitude": fit["amplitude"], "range": fit["q_range"], "n_points": fit["n_shells"]}
 
 
-def u2_series(run: Run) -> np.ndarray:
-    """<u^2> of every frame of the steady window (SPEC §4, centre-of-mass drift removed)."""
-    from openactive.analysis import displacements, mean_u2
+def displacement_series(run: Run) -> dict[str, np.ndarray]:
+    """Per frame of the steady window: ``"u2"``, <u^2> from the lattice sites (SPEC §4,
+    centre-of-mass drift removed); ``"u2_nearest_site"``, <u^2> from each particle's nearest
+    site, and ``"hopped_fraction"``, the fraction of particles nearer another site than their
+    own (:func:`openactive.analysis.nearest_site_displacements`: the elastic part of u^2 and
+    the particles that changed site, which <u^2> from the sites counts too)."""
+    from openactive.analysis import displacements, mean_u2, nearest_site_displacements
 
     traj = run.trajectory()
     lo, hi = run.summary["steady_window"]
+    a = float(run.summary["box"][0]) / int(run.summary["n_x"])
     pos = np.asarray(traj.positions[lo:hi + 1], dtype=np.float64)
-    return np.array([mean_u2(displacements(p[None], traj.reference)) for p in pos])
+    out = {k: np.empty(len(pos)) for k in ("u2", "u2_nearest_site", "hopped_fraction")}
+    for k, p in enumerate(pos):
+        u = displacements(p, traj.reference)
+        site, changed = nearest_site_displacements(u, a)
+        out["u2"][k], out["u2_nearest_site"][k] = mean_u2(u), mean_u2(site)
+        out["hopped_fraction"][k] = np.mean(changed)
+    return out
 
 
 #: Where the linear response of :mod:`openactive.theory` holds (README, ``benchmarks/RESULTS.md``):
@@ -368,9 +379,12 @@ def correlation_tail(run: Run, fraction: float = 0.5, n_frames: int = 10) -> dic
 
 def order_point(runs: Sequence[Run]) -> dict[str, Any]:
     """Psi_6, Psi_q0, <u^2> of one grid point over its seeds, with errors, the plateau tests
-    of |psi_6|(t) and <u^2>(t) of every seed, and |q0|^2. ``steady``: the seeds' combined
-    |psi_6|(t) plateau test holds (:func:`plateau_over_seeds`) and, for a solid (Psi_6 >=
-    :data:`SOLID_PSI6`), the combined <u^2>(t) test too."""
+    of |psi_6|(t) and <u^2>(t) of every seed, and |q0|^2; beside <u^2>, <u^2> from the
+    nearest site and the fraction of particles that changed site
+    (:func:`displacement_series`), with the plateau test of the first. ``steady``: the
+    seeds' combined |psi_6|(t) plateau test holds (:func:`plateau_over_seeds`) and, for a
+    solid (Psi_6 >= :data:`SOLID_PSI6`), the combined <u^2>(t) test too (<u^2> from the
+    sites: a crystal whose particles keep trading places is not counted steady)."""
     psi6 = [r.npz("order")["Psi_6"] for r in runs]
     psiq = [r.npz("order")["Psi_q0"] for r in runs]
     out: dict[str, Any] = {}
@@ -379,10 +393,13 @@ def order_point(runs: Sequence[Run]) -> dict[str, Any]:
         out[key], out[f"{key}_err"], out[f"{key}_error"] = s["mean"], s["err"], s["error"]
     out["plateau"] = {"psi_6": [plateau(x) for x in psi6]}
     if all("u2" in r.summary for r in runs):
-        u2 = [u2_series(r) for r in runs]
-        s = over_seeds([x.mean() for x in u2], u2[0])
-        out["u2"], out["u2_err"], out["u2_error"] = s["mean"], s["err"], s["error"]
-        out["plateau"]["u2"] = [plateau(x) for x in u2]
+        series = [displacement_series(r) for r in runs]
+        for key in ("u2", "u2_nearest_site", "hopped_fraction"):
+            x = [d[key] for d in series]
+            s = over_seeds([v.mean() for v in x], x[0])
+            out[key], out[f"{key}_err"], out[f"{key}_error"] = s["mean"], s["err"], s["error"]
+            if key != "hopped_fraction":
+                out["plateau"][key] = [plateau(v) for v in x]
     out["plateau_over_seeds"] = {k: plateau_over_seeds(v) for k, v in out["plateau"].items()}
     # a liquid's <u^2> from the lattice sites grows without bound: its plateau is not asked for
     solid = out["Psi_6"] >= SOLID_PSI6

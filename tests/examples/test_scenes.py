@@ -88,6 +88,10 @@ def test_order_vs_f(scheduler, outputs):
     # liquids (pABP f = 0.2, jtVM f = 0.08): both order parameters drop together
     for p in (pabp[0.2], jtvm[0.08]):
         assert p["Psi_6"] < 0.5 and p["Psi_q0"] < 0.5, p
+        # most particles have left their sites; from the nearest site <u^2> is bounded by
+        # the Voronoi cell of a site (at most a^2 / 3, its corners' distance squared)
+        assert p["hopped_fraction"] > 0.5, p
+        assert p["u2_nearest_site"] < p["u2"] / 10, p
     assert s["models"]["pabp"]["melting_interval"] == [0.05, 0.2]
     assert s["models"]["jtvm"]["melting_interval"] == [0.005, 0.08]
     # q0 at the first Bragg peak of the lattice (the reciprocal grid resolves it exactly)
@@ -123,7 +127,10 @@ def test_u2_vs_N(scheduler, outputs):
         assert len(m["points"]) >= 2
         for p in m["points"]:
             assert p["Psi_6"] > 0.8, (model, p)  # weakly driven solids
-            assert_errors(p, "u2")
+            assert_errors(p, "u2", "u2_nearest_site")
+            # no particle of a weakly driven solid changes site: both <u^2> are one number
+            assert p["hopped_fraction"] == 0.0, (model, p)
+            assert p["u2_nearest_site"] == pytest.approx(p["u2"], rel=1e-12)
         fit = m["fit"]
         assert fit["N_range"][0] < fit["N_range"][1]
         assert fit["u2_inf_err"] > 0 and fit["C_f_err"] > 0
