@@ -4,8 +4,9 @@ together at melting.
     python examples/order_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per f: Psi_6, Psi_q0 and <u^2> over the steady window (the run's second half) with their errors
-(over seeds, or block errors of one seed), the plateau tests of |psi_6|(t) and <u^2>(t), and
-the melting interval of each model (where Psi_6 and Psi_q0 cross 1/2).
+(over seeds, or block errors of one seed), <u^2> from the nearest site and the fraction of
+particles that changed site (``_scene_runner.order_point``), the plateau tests of |psi_6|(t)
+and <u^2>(t), and the melting interval of each model (where Psi_6 and Psi_q0 cross 1/2).
 """
 
 from __future__ import annotations
@@ -39,26 +40,40 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
-    """Two panels, jtVM and pABP: Psi_6 and Psi_q0 against f, the melting interval shaded."""
+    """Two columns, jtVM and pABP, against f: Psi_6 and Psi_q0 with the melting interval
+    shaded; <u^2> from the lattice sites and from the nearest site; the fraction of particles
+    that changed site (floored at 1e-5 on the log axis: none)."""
     plt = sr.pyplot()
 
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    for ax, model in zip(axes, MODELS, strict=True):
+    fig, axes = plt.subplots(3, 2, figsize=(9, 8.5), sharex="col",
+                             gridspec_kw={"height_ratios": [1.4, 1, 1]})
+    for col, model in enumerate(MODELS):
+        ax, ax_u2, ax_hop = axes[:, col]
         m = summary["models"][model]
         pts = m["points"]
         f = [p["f"] for p in pts]
         for key, label in (("Psi_6", r"$\Psi_6$"), ("Psi_q0", r"$\Psi_{q_0}$")):
             ax.errorbar(f, [p[key] for p in pts], [p[f"{key}_err"] or 0 for p in pts],
                         marker="o", ms=4, capsize=2, label=label)
-        if m["melting_interval"]:
-            ax.axvspan(*m["melting_interval"], color="0.85", zorder=0,
-                       label=rf"$\Psi_6$ crosses {THRESHOLD}")
+        for a in axes[:, col]:
+            if m["melting_interval"]:
+                a.axvspan(*m["melting_interval"], color="0.85", zorder=0,
+                          label=rf"$\Psi_6$ crosses {THRESHOLD}" if a is ax else None)
+        for key, label in (("u2", "from the sites"), ("u2_nearest_site", "from the nearest site")):
+            ax_u2.errorbar(f, [p[key] for p in pts], [p[f"{key}_err"] or 0 for p in pts],
+                           marker="o", ms=4, capsize=2, label=label)
+        ax_hop.semilogy(f, [max(p["hopped_fraction"], 1e-5) for p in pts], "o-", ms=4,
+                        color="C2")
+        ax_u2.set_yscale("log")
         part = summary["parts"][model]
         ax.set_title(f"{model}, N = {part['N'][0]}, t = {part['duration']:g}", fontsize=10)
-        ax.set_xlabel("f (study's convention)" if model == "pabp" else "f (tension amplitude)")
+        ax_hop.set_xlabel("f (study's convention)" if model == "pabp" else "f (tension amplitude)")
         ax.set_ylim(-0.02, 1.05)
         ax.legend(frameon=False, fontsize=8)
-    axes[0].set_ylabel("order parameter")
+        ax_u2.legend(frameon=False, fontsize=8)
+    axes[0, 0].set_ylabel("order parameter")
+    axes[1, 0].set_ylabel(r"$\langle u^2\rangle$")
+    axes[2, 0].set_ylabel("fraction that changed site\n(1e-5: none)")
     fig.suptitle(f"order vs f ({sr.preset_label(summary)})", fontsize=10)
     return sr.save_figure(fig, out, "order_vs_f.png")
 
