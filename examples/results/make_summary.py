@@ -24,7 +24,11 @@ the runs and their analyses, one core each, summed over the parts used) and from
 - ``beyond_the_study`` (issue 8 §4): the small-q exponent of S(q) of jtVM and SPVM at
   N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
   next to the fit-free linear response's exponent over the same shells
-  (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs.
+  (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs; and
+  ``site_changes`` (pABP, jtVM, from ``order_vs_f``): the smallest f at which particles (cells)
+  have moved on to another lattice site, and per f up to the melting interval's upper end the
+  fraction that has, <u^2> from the sites and from the nearest site, and whether the latter
+  passes its plateau test.
 
 - ``presets``: per scene and part, the preset of its committed summary.
 
@@ -136,7 +140,7 @@ def build() -> dict:
                 names.append("sq_exponent_liquid")
             e.use(sq, model, names)
         out[model] = e.done()
-    out["beyond_the_study"] = beyond()
+    out["beyond_the_study"] = {**beyond(), "site_changes": site_changes(order)}
     out["presets"] = presets()
     return out
 
@@ -188,6 +192,33 @@ def beyond() -> dict:
         })
     return {"vertex_sq_N16384": vertex, "pabp_sq_vs_linear_response": pabp,
             "convention": "f in the study's convention (pABP applied f = f/2)"}
+
+
+def site_changes(order: dict) -> dict:
+    """Particles that trade sites in a crystal (``order_vs_f``): per model the onset f (the
+    smallest f with a particle nearer another site than its own, averaged over the steady
+    window and the seeds; None if none) and, up to the melting interval's upper end, the
+    numbers that show it beside the melting."""
+    out: dict = {}
+    for model in ("pabp", "jtvm"):
+        m = order["models"][model]
+        hi = m["melting_interval"][1] if m["melting_interval"] else float("inf")
+        pts = [p for p in m["points"] if p["f"] <= hi]
+        onset = next((p["f"] for p in pts if p["hopped_fraction"] > 0), None)
+        out[model] = {
+            "onset_f": onset, "melting_interval": m["melting_interval"],
+            "points": [{"f": p["f"], "Psi_6": p["Psi_6"],
+                        **{k: p[k] for k in ("hopped_fraction", "hopped_fraction_err", "u2",
+                                             "u2_err", "u2_nearest_site",
+                                             "u2_nearest_site_err")},
+                        "u2_nearest_site_steady":
+                            p["plateau_over_seeds"]["u2_nearest_site"]["steady"]}
+                       for p in pts],
+            "source": {"scene": "order_vs_f", "part": model,
+                       "preset": order["parts"][model].get("preset", order["preset"]),
+                       "N": order["parts"][model]["N"]},
+        }
+    return out
 
 
 def main() -> None:
