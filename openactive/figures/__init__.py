@@ -6,7 +6,12 @@ from openactive.figures._common import save
 from openactive.figures.correlations import plot_correlations
 from openactive.figures.dynamics import plot_dynamics, plot_fs, plot_msd, plot_order_timeseries
 from openactive.figures.movie import write_movie
-from openactive.figures.snapshots import plot_coordination, plot_phase, plot_snapshots
+from openactive.figures.snapshots import (
+    plot_coordination,
+    plot_phase,
+    plot_site_changes,
+    plot_snapshots,
+)
 from openactive.figures.spectra import plot_displacement_spectrum, plot_structure_factor
 
 __all__ = [
@@ -18,6 +23,7 @@ __all__ = [
     "plot_msd",
     "plot_order_timeseries",
     "plot_phase",
+    "plot_site_changes",
     "plot_snapshots",
     "plot_structure_factor",
     "save",

@@ -1,7 +1,7 @@
-"""Snapshots of one frame coloured by arg psi_6, arg psi_q0 (cyclic colour map) or by the
-coordination z_i (SPEC §4): disks for particle models, each cell's polygon for tissues (give
-``tissue=(vertices, cells)``, and T1 sites as ``t1_edges``). Figures take arrays and never
-compute physics."""
+"""Snapshots of one frame coloured by arg psi_6, arg psi_q0 (cyclic colour map), by the
+coordination z_i (SPEC §4) or by how far a particle's nearest lattice site is from its own:
+disks for particle models, each cell's polygon for tissues (give ``tissue=(vertices,
+cells)``, and T1 sites as ``t1_edges``). Figures take arrays and never compute physics."""
 
 from __future__ import annotations
 
@@ -91,6 +91,38 @@ def plot_coordination(positions, box, z, ax=None, title=r"coordination $z_i$", D
     coll = _draw(ax, positions, box, np.asarray(z), D, tissue, t1_edges, cmap=cmap, norm=norm)
     bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=[2.0, 5.0, 6.0, 7.0, 54.0])
     bar.ax.set_yticklabels([r"$\leq 4$", "5", "6", "7", r"$\geq 8$"])
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+#: Bin edges of :func:`plot_site_changes`, in lattice spacings, and their labels.
+SITE_CHANGE_BINS = (0.0, 0.5, 1.5, 3.0, np.inf)
+SITE_CHANGE_LABELS = ("own site", "next site", "2-3 a", "> 3 a")
+
+
+def plot_site_changes(positions, box, distance, ax=None, title="site changed", D=None,
+                      tissue=None, t1_edges=None):
+    """Disks (or cells, see :func:`plot_phase`) coloured by how far their nearest lattice
+    site is from their own, in lattice spacings ``distance = |R_i| / a`` (0: own site; see
+    :func:`openactive.analysis.nearest_site_displacements`), binned by
+    :data:`SITE_CHANGE_BINS`.
+
+    Returns:
+        The Axes.
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    fig, ax = axes_or_new(ax)
+    cmap = ListedColormap(["#e8e8e8", "#ff7f0e", "#d62728", "#4b0082"])
+    edges = np.asarray(SITE_CHANGE_BINS, dtype=np.float64)
+    finite = np.append(edges[:-1], 1e9)  # BoundaryNorm needs finite edges
+    norm = BoundaryNorm(finite, cmap.N)
+    coll = _draw(ax, positions, box, np.asarray(distance, dtype=np.float64), D, tissue,
+                 t1_edges, cmap=cmap, norm=norm)
+    centres = [0.25, 1.0, 2.25, 5.0]
+    bar = fig.colorbar(coll, ax=ax, shrink=0.8, ticks=centres)
+    bar.ax.set_yticklabels(list(SITE_CHANGE_LABELS))
     if title:
         ax.set_title(title)
     return ax

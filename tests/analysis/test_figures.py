@@ -14,6 +14,7 @@ from openactive.figures import (
     plot_displacement_spectrum,
     plot_dynamics,
     plot_order_timeseries,
+    plot_site_changes,
     plot_snapshots,
     plot_structure_factor,
     save,
@@ -60,7 +61,9 @@ def test_every_figure_writes_a_png(tmp_path):
     t = np.geomspace(1, 100, 20)
     plot_dynamics(t, 0.1 * t, np.exp(-t / 10), path=tmp_path / "dyn.png")
     save(plot_order_timeseries(t, np.exp(-t / 50)).figure, tmp_path / "ts.png")
-    for name in ("snap", "sq", "uq", "c", "dyn", "ts"):
+    save(plot_site_changes(r, box, rng.choice([0.0, 1.0, 1.73, 2.0, 4.0], len(r))).figure,
+         tmp_path / "site.png")
+    for name in ("snap", "sq", "uq", "c", "dyn", "ts", "site"):
         data = (tmp_path / f"{name}.png").read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000
     assert not list(tmp_path.glob(".*"))

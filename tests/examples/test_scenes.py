@@ -118,6 +118,8 @@ def test_snapshots(scheduler, outputs):
     pts = by_f(s["points"])
     assert pts[0.1]["Psi_6"] > 0.9 and pts[0.1]["defect_fraction"] < 0.01  # solid
     assert pts[0.15]["Psi_6"] < 0.5 and pts[0.15]["defect_fraction"] > 0.1  # liquid
+    # the solid's disks keep their sites; most of the liquid's have left them
+    assert pts[0.1]["site_changed_fraction"] == 0.0 and pts[0.15]["site_changed_fraction"] > 0.5
 
 
 def test_u2_vs_N(scheduler, outputs):
