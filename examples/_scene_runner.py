@@ -392,7 +392,7 @@ def order_point(runs: Sequence[Run]) -> dict[str, Any]:
         s = over_seeds([x.mean() for x in series], series[0])
         out[key], out[f"{key}_err"], out[f"{key}_error"] = s["mean"], s["err"], s["error"]
     out["plateau"] = {"psi_6": [plateau(x) for x in psi6]}
-    if all("u2" in r.summary for r in runs):
+    if all("steady_window" in r.summary for r in runs):  # every analysed run has one
         series = [displacement_series(r) for r in runs]
         for key in ("u2", "u2_nearest_site", "hopped_fraction"):
             x = [d[key] for d in series]
