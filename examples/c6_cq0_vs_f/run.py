@@ -6,7 +6,8 @@ and pABP through melting, at the largest N of the preset.
 Per model and f: C_6(r) and C_q0(r) (``analysis/correlation.npz``), their tails (the average
 over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, error over
 frames), Psi_6 and Psi_q0 with errors and
-the plateau tests; per model the melting interval (Psi_6 crossing 1/2).
+the plateau tests, the fraction of particles that changed site and <u^2> from the nearest
+site; per model the melting interval (Psi_6 crossing 1/2).
 """
 
 from __future__ import annotations
@@ -37,7 +38,9 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
                  "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
                  "tail_range": tail["r_range"],
                  **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err",
-                                          "steady", "plateau")}},
+                                          "steady", "plateau")},
+                 **{k: order.get(k) for k in ("hopped_fraction", "hopped_fraction_err",
+                                              "u2_nearest_site", "u2_nearest_site_err")}},
                 (f, corr["r"], corr["C6"].real, corr["Cq0"].real))
 
     for model in MODELS:

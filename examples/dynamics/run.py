@@ -6,8 +6,9 @@
 Per model and f: the relaxation time tau_alpha (F_s first below 1/e, linear interpolation in
 log t; none if F_s stays above it over the window: arrested), the long-time MSD slope (a power
 law over lags from LATE_PERSISTENCE persistence times 2 tau (the orientation correlation time,
-SPEC §1) to the window's end, range recorded); per model the dynamical melting interval
-(largest arrested f, smallest relaxing f).
+SPEC §1) to the window's end, range recorded), Psi_6, the fraction of particles that changed
+site and <u^2> from the nearest site (``_scene_runner.order_point``); per model the dynamical
+melting interval (largest arrested f, smallest relaxing f).
 """
 
 from __future__ import annotations
@@ -62,6 +63,8 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
                 "msd_fit_range": fit["range"] if fit else None,
                 "Psi_6": order["Psi_6"], "Psi_6_err": order["Psi_6_err"],
                 "steady": order["steady"],
+                **{k: order.get(k) for k in ("hopped_fraction", "hopped_fraction_err",
+                                             "u2_nearest_site", "u2_nearest_site_err")},
             }, (f, t, msd, fs))
 
         points, curves = sr.over_f(parts[model], point)

@@ -266,6 +266,7 @@ def test_dynamics(scheduler, outputs):
     # the solids stay arrested over the window: F_s does not decay
     for p in (abp[0.05], pabp[0.05]):
         assert p["arrested"] and p["Fs_final"] > 0.8, p
+        assert p["hopped_fraction"] == 0.0, p  # and every disk keeps its site
     assert pabp[0.2]["tau_alpha"] is not None
     assert s["models"]["abp"]["dynamical_melting_interval"] == [0.05, 0.2]
 
