@@ -337,44 +337,48 @@ def disk_response(run: Run) -> tuple[Any, float]:
     return lr, f * prefactor
 
 
-def correlation_tail(run: Run, fraction: float = 0.5, n_frames: int = 10) -> dict[str, Any]:
+def correlation_tail(runs: Sequence[Run], fraction: float = 0.5) -> dict[str, Any]:
     """C_6 and C_q0 averaged over every pair with r in [fraction r_max, r_max] (r_max =
-    min(Lx, Ly) / 2), one frame at a time over at most ``n_frames`` static frames.
+    min(Lx, Ly) / 2), one frame at a time over the C(r) frames of every run in ``runs`` (the
+    seeds of one point), from the pair counts and sums per frame and bin that the pipeline
+    keeps in ``analysis/correlation.npz``.
 
-    Each pair counts once (:func:`openactive.analysis.correlation` with one bin over the
-    range), so the bins between the lattice shells, which hold few pairs, do not weigh as much
-    as the shells: the tail is the pair average SPEC §4 defines. Error: the standard error of
-    the per-frame values (frames of the steady window, taken as independent).
+    Each pair counts once (a ratio of pair sums over the range, not a mean of the bins), so
+    the bins between the lattice shells, which hold few pairs, do not weigh as much as the
+    shells: the tail is the pair average SPEC §4 defines. The range is that of the whole bins
+    in it, ``[ceil(fraction r_max / dr) dr, n_bins dr]``. Error: the standard error of the
+    per-frame values (frames of the steady windows, taken as independent).
 
     Returns:
-        ``{"C6": [mean, err], "Cq0": [mean, err], "r_range": [lo, hi], "frames": [...]}``.
+        ``{"C6": [mean, err], "Cq0": [mean, err], "r_range": [lo, hi], "n_frames": n,
+        "frames": [[frame, ...] per run]}``.
     """
-    from openactive.analysis import correlation, hexatic, translational
-
-    traj = run.trajectory()
-    summary = run.summary
-    box = tuple(summary["box"])
-    q0 = np.asarray(summary["q0"], dtype=np.float64)
-    static = np.asarray(summary["static_frames"])
-    frames = static[np.unique(np.round(np.linspace(0, static.size - 1,
-                                                   min(n_frames, static.size))).astype(int))]
-    bins = 1.0 / (1.0 - fraction)
-    if abs(bins - round(bins)) > 1e-9:
-        raise ValueError(f"fraction = {fraction!r}: 1 / (1 - fraction) must be an integer, so "
-                         "that [fraction r_max, r_max] is one bin of width (1 - fraction) r_max")
-    r_max = 0.5 * min(box)
-    lo = fraction * r_max
-    values = []
-    for t in frames:
-        pos = np.asarray(traj.positions[t], dtype=np.float64)
-        psi = np.column_stack([hexatic(pos, box)[0], translational(pos, q0)])
-        _, C = correlation(pos, box, psi, r_max, r_max - lo)
-        values.append(C[-1])  # the last bin, [lo, r_max)
-    v = np.asarray(values)
+    values, frames, ranges = [], [], set()
+    for run in runs:
+        corr = run.npz("correlation")
+        if "pair_counts" not in corr:
+            raise ValueError(f"{run.directory}/analysis/correlation.npz holds no pair sums "
+                             "(it was written before they were kept): analyse the run again: "
+                             f"openactive analyze {run.directory} --what correlation")
+        r_max = 0.5 * min(run.summary["box"])
+        dr = float(corr["dr"])
+        counts, sums = corr["pair_counts"], corr["pair_sums"]  # (T, n_bins), (T, n_bins, 2)
+        k_lo = int(math.ceil(fraction * r_max / dr - 1e-9))
+        n_bins = counts.shape[1]
+        if not 0 <= k_lo < n_bins:
+            raise ValueError(f"fraction = {fraction!r}: [fraction r_max, r_max] holds no whole "
+                             f"bin of the {n_bins} bins of width {dr:.4g} in correlation.npz")
+        values.append(sums[:, k_lo:].sum(axis=1) / counts[:, k_lo:].sum(axis=1)[:, None])
+        frames.append(corr["frames"].tolist())
+        ranges.add((k_lo * dr, n_bins * dr))
+    if len(ranges) != 1:
+        raise ValueError(f"the runs' tails cover different ranges {sorted(ranges)}: same box "
+                         "and bins needed")
+    v = np.concatenate(values)
     err = v.std(axis=0, ddof=1) / math.sqrt(len(v)) if len(v) > 1 else np.full(2, math.nan)
     return {"C6": [float(v[:, 0].mean()), float(err[0])],
             "Cq0": [float(v[:, 1].mean()), float(err[1])],
-            "r_range": [lo, r_max], "frames": frames.tolist()}
+            "r_range": list(ranges.pop()), "n_frames": len(v), "frames": frames}
 
 
 def order_point(runs: Sequence[Run]) -> dict[str, Any]:

@@ -4,9 +4,9 @@ and pABP through melting, at the largest N of the preset.
     python examples/c6_cq0_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per model and f: C_6(r) and C_q0(r) (``analysis/correlation.npz``), their tails (the average
-over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, error over
-frames), Psi_6 and Psi_q0 with errors and
-the plateau tests, the fraction of particles that changed site and <u^2> from the nearest
+over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, over the
+C(r) frames of every seed, error over frames), Psi_6 and Psi_q0 with errors and the plateau
+tests, the fraction of particles that changed site and <u^2> from the nearest
 site; per model the melting interval (Psi_6 crossing 1/2).
 """
 
@@ -33,10 +33,10 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
         corr = runs[0].npz("correlation")
         order = sr.order_point(runs)
-        tail = sr.correlation_tail(runs[0], TAIL)
+        tail = sr.correlation_tail(runs, TAIL)
         return ({"C6_tail": tail["C6"][0], "C6_tail_err": tail["C6"][1],
                  "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
-                 "tail_range": tail["r_range"],
+                 "tail_range": tail["r_range"], "tail_frames": tail["n_frames"],
                  **{k: order[k] for k in ("Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err",
                                           "steady", "plateau")},
                  **{k: order.get(k) for k in ("hopped_fraction", "hopped_fraction_err",

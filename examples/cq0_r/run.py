@@ -46,11 +46,11 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         fit = fits[model]["fit"]
         a = float(np.sqrt(2.0 * np.prod(run.summary["box"]) / (math.sqrt(3.0) * run.row["N"])))
         law = sr.power_law(r, cq0, R_MIN * a, r.max())
-        tail = sr.correlation_tail(run, TAIL)
+        tail = sr.correlation_tail([run], TAIL)
         m = {
             "N": int(run.row["N"]), "spacing": a, "q0_sq": fit["q0_sq"],
             "tail": tail["Cq0"][0], "tail_err": tail["Cq0"][1], "tail_range": tail["r_range"],
-            "tail_frames": len(tail["frames"]),
+            "tail_frames": tail["n_frames"],
             "power_law": law,
             "u2_fit": {k: fit[k] for k in ("u2_inf", "u2_inf_err", "C_f", "C_f_err", "eta",
                                             "eta_err", "N_range", "preferred")},

@@ -40,6 +40,27 @@ def correlation(
         ``(r, C)``: ``(n_bins,)`` bin centres ``(k + 1/2) dr`` [length] and ``(n_bins,)`` (or
         ``(n_bins, K)``) real C; NaN in a bin with no pair.
     """
+    counts, sums, single_channel = _frame_pair_sums(positions, box, values, r_max, dr)
+    has = counts > 0
+    defined = has.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(has[..., None], sums / counts[..., None], 0.0)
+        # the frame average of the per-frame ratio, over the frames with a pair in the bin
+        result = np.where(defined[:, None] > 0, ratio.sum(axis=0) / defined[:, None], np.nan)
+    r = (np.arange(counts.shape[1]) + 0.5) * dr
+    return r, result[:, 0] if single_channel else result
+
+
+def _frame_pair_sums(
+    positions: np.ndarray,
+    box: tuple[float, float],
+    values: np.ndarray,
+    r_max: float,
+    dr: float,
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Checked arguments of :func:`correlation`, then per frame the unordered pair counts
+    ``(T, n_bins)`` and sums of ``Re(v_i v_j*)`` ``(T, n_bins, K)`` (:func:`pair_sums`), and
+    whether ``values`` had one channel (no trailing axis)."""
     pos = _positions(positions)
     Lx, Ly = _box(box)
     vals = np.asarray(values)
@@ -64,18 +85,11 @@ def correlation(
     r_edge = min(n_bins * dr, half)
     frames = pos[None] if pos.ndim == 2 else pos
     frame_vals = vals[None] if pos.ndim == 2 else vals
-    total = np.zeros((n_bins, vals.shape[-1]))
-    defined = np.zeros(n_bins)
-    for frame, v in zip(frames, frame_vals, strict=True):
-        counts, sums = pair_sums(frame, (Lx, Ly), v, r_edge, dr, n_bins)
-        has = counts > 0
-        total[has] += sums[has] / counts[has, None]
-        defined += has
-    # the frame average of the per-frame ratio, over the frames with a pair in the bin
-    with np.errstate(invalid="ignore", divide="ignore"):
-        result = np.where(defined[:, None] > 0, total / defined[:, None], np.nan)
-    r = (np.arange(n_bins) + 0.5) * dr
-    return r, result[:, 0] if single_channel else result
+    per_frame = [pair_sums(frame, (Lx, Ly), v, r_edge, dr, n_bins)
+                 for frame, v in zip(frames, frame_vals, strict=True)]
+    counts = np.array([c for c, _ in per_frame])
+    sums = np.array([s for _, s in per_frame])
+    return counts, sums, single_channel
 
 
 def pair_sums(
@@ -155,22 +169,15 @@ class Correlation(Compute):
         """Add the frame(s) of ``system`` with their per-particle ``values`` ``(N,)``,
         ``(N, K)`` (K functions in one pass) or ``(T, N[, K])``."""
         box, pos = from_system(system)
-        vals = np.asarray(values)
-        frames = pos if pos.ndim == 3 else pos[None]
-        frame_vals = vals if pos.ndim == 3 else vals[None]
+        counts, sums, single = _frame_pair_sums(pos, box, values, self._r_max, self._dr)
         if reset or self._n_frames == 0:
-            self._total, self._n_frames = None, 0
-        for frame, v in zip(frames, frame_vals, strict=True):
-            r, C = correlation(frame, box, v, self._r_max, self._dr)
-            if self._total is None:
-                self._total = C
-            elif C.shape != self._total.shape:
-                raise ValueError(f"C of shape {C.shape} cannot join the accumulated "
-                                 f"{self._total.shape}: same channels and box needed")
-            else:
-                self._total = self._total + C
-            self._r = r
-            self._n_frames += 1
+            self._counts, self._sums, self._single, self._n_frames = [], [], single, 0
+        elif (sums.shape[1:] != self._sums[0].shape or single != self._single):
+            raise ValueError(f"C of shape {sums.shape[1:]} cannot join the accumulated "
+                             f"{self._sums[0].shape}: same channels and box needed")
+        self._counts.extend(counts)
+        self._sums.extend(sums)
+        self._n_frames += len(counts)
         return self
 
     @property
@@ -187,13 +194,34 @@ class Correlation(Compute):
     def r(self) -> np.ndarray:
         """Bin centres ``(k + 1/2) dr`` [length]."""
         self._require("r")
-        return self._r
+        return (np.arange(len(self._counts[0])) + 0.5) * self._dr
 
     @property
     def C(self) -> np.ndarray:
-        """``(n_bins,)`` or ``(n_bins, K)`` real C(r); NaN where a frame has no pair."""
+        """``(n_bins,)`` or ``(n_bins, K)`` real C(r), the mean over the frames of each frame's
+        ratio; NaN where a frame has no pair."""
         self._require("C")
-        return self._total / self._n_frames
+        counts, sums = self.pair_counts, self.pair_sums
+        if self._single:
+            sums = sums[..., None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            C = np.where(counts[..., None] > 0, sums / counts[..., None], np.nan).mean(axis=0)
+        return C[:, 0] if self._single else C
+
+    @property
+    def pair_counts(self) -> np.ndarray:
+        """``(n_frames, n_bins)`` unordered pair counts per frame and bin."""
+        self._require("pair_counts")
+        return np.array(self._counts)
+
+    @property
+    def pair_sums(self) -> np.ndarray:
+        """``(n_frames, n_bins)`` (or ``(n_frames, n_bins, K)``) sums of ``Re(v_i v_j*)`` over
+        the unordered pairs of each frame and bin: with :attr:`pair_counts`, the pair average
+        over any range of bins (a ratio of sums, not a mean of ratios)."""
+        self._require("pair_sums")
+        sums = np.array(self._sums)
+        return sums[..., 0] if self._single else sums
 
     def _repr_args(self) -> str:
         return f"r_max={self._r_max!r}, dr={self._dr!r}"

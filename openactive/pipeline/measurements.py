@@ -133,7 +133,9 @@ def order(run) -> dict:
 
 
 def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> dict:
-    """C_6(r) and C_q0(r) over at most ``n_frames`` static frames: ``correlation.npz``."""
+    """C_6(r) and C_q0(r) over at most ``n_frames`` static frames, with each frame's pair
+    counts and sums per bin (``pair_counts (T, n_bins)``, ``pair_sums (T, n_bins, 2)``, C_6
+    then C_q0) and the bin width ``dr``: ``correlation.npz``."""
     from openactive.pipeline.run import spread
 
     r_max_ = 0.5 * min(run.box) if r_max is None else float(r_max)
@@ -145,7 +147,11 @@ def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> di
         values = np.column_stack([run.psi6[t][0], translational(run.positions[t], run.q0)])
         corr.compute((run.box, run.positions[t]), values, reset=False)
     r, C = corr.r, corr.C
-    _save(run, "correlation.npz", r=r, C6=C[:, 0], Cq0=C[:, 1], frames=frames)
+    # per frame and bin, the pair counts and the sums of Re(psi_i psi_j*) of C_6 and C_q0:
+    # the pair average over any range of bins, with its frame-to-frame scatter, needs no
+    # second pass over the pairs
+    _save(run, "correlation.npz", r=r, C6=C[:, 0], Cq0=C[:, 1], frames=frames, dr=dr_,
+          pair_counts=corr.pair_counts, pair_sums=corr.pair_sums)
     if run.figures:
         from openactive.figures import plot_correlations, save
 

@@ -111,3 +111,37 @@ def test_correlation_object_is_the_mean_of_the_frames():
     np.testing.assert_allclose(corr.r, (np.arange(12) + 0.5) * 0.25)
     assert repr(corr) == "Correlation(r_max=3.0, dr=0.25)"
     assert corr.compute((box, frames[0]), values[0]).n_frames == 1  # reset by default
+
+
+def test_pair_counts_and_sums_per_frame():
+    """The object keeps each frame's unordered pair counts and sums of Re(v_i v_j*) per bin:
+    against the direct ordered sum (ordered = 2 x unordered), and C is their mean ratio."""
+    from openactive.analysis import Correlation
+
+    r, box, v = sample(5)
+    r2, _, v2 = sample(6)
+    r_max, dr = 0.5 * min(box), 0.3
+    corr = Correlation(r_max, dr).compute((box, np.stack([r, r2])), np.stack([v, v2]))
+    assert corr.pair_counts.shape == corr.pair_sums.shape == (2, int(r_max / dr))
+    for t, (p, w) in enumerate(((r, v), (r2, v2))):
+        n_bins = corr.pair_counts.shape[1]
+        L = np.array(box)
+        cnt, num = np.zeros(n_bins), np.zeros(n_bins)
+        for i in range(len(p)):
+            d = p - p[i]
+            d -= L * np.round(d / L)
+            k = np.floor(np.hypot(d[:, 0], d[:, 1]) / dr).astype(int)
+            ok = (np.arange(len(p)) != i) & (k < n_bins)
+            np.add.at(cnt, k[ok], 0.5)
+            np.add.at(num, k[ok], 0.5 * (w[i] * np.conj(w[ok])).real)
+        np.testing.assert_array_equal(corr.pair_counts[t], cnt)
+        np.testing.assert_allclose(corr.pair_sums[t], num, rtol=1e-10, atol=1e-12)
+    with np.errstate(invalid="ignore"):
+        expected = np.mean(corr.pair_sums / corr.pair_counts, axis=0)
+    np.testing.assert_allclose(corr.C, expected, rtol=1e-13, equal_nan=True)
+    # two channels: pair_sums grows a trailing axis, the counts are shared
+    two = Correlation(r_max, dr).compute((box, r), np.column_stack([v, v**2]))
+    assert two.pair_sums.shape == (1, corr.pair_counts.shape[1], 2)
+    np.testing.assert_allclose(two.pair_sums[0, :, 0], corr.pair_sums[0], rtol=1e-12)
+    with pytest.raises(ValueError, match="channels"):
+        two.compute((box, r), v, reset=False)

@@ -231,6 +231,34 @@ def test_c6_cq0_vs_f(scheduler, outputs):
         assert pts[solid]["C6_tail"] > 0.8 and pts[solid]["Cq0_tail"] > 0.6, pts[solid]
         assert pts[liquid]["C6_tail"] < 0.3 and pts[liquid]["Cq0_tail"] < 0.3, pts[liquid]
         assert s["models"][model]["melting_interval"] == [solid, liquid]
+    # the tails come from the pair sums the pipeline kept per frame and bin: against a direct
+    # O(N^2) pair average over the same frames, psi recomputed from the trajectory
+    from openactive.analysis import hexatic, translational
+
+    npz = sorted(outputs("c6_cq0_vs_f").rglob("analysis/correlation.npz"))
+    assert len(npz) == 4  # 2 models x 2 f x 1 seed
+    for path in npz:
+        r = sr.Run(name=path.parents[1].name, params={}, directory=path.parents[1], row={})
+        tail = sr.correlation_tail([r], 0.5)
+        lo, hi = tail["r_range"]
+        assert 0.5 * 0.5 * min(r.summary["box"]) <= lo < 0.5 * 0.5 * min(r.summary["box"]) + 0.5
+        traj, box = r.trajectory(), np.array(r.summary["box"])
+        direct = []
+        for t in tail["frames"][0]:
+            pos = np.asarray(traj.positions[t], dtype=np.float64)
+            psi = np.column_stack([hexatic(pos, tuple(box))[0],
+                                   translational(pos, np.asarray(r.summary["q0"]))])
+            d = pos[:, None, :] - pos[None, :, :]
+            d -= box * np.round(d / box)
+            dist = np.hypot(d[..., 0], d[..., 1])
+            pair = (dist >= lo) & (dist < hi) & ~np.eye(len(pos), dtype=bool)
+            direct.append([(psi[:, c, None] * psi[None, :, c].conj()).real[pair].mean()
+                           for c in (0, 1)])
+        direct = np.array(direct)
+        assert tail["C6"][0] == pytest.approx(direct[:, 0].mean(), abs=1e-6)
+        assert tail["Cq0"][0] == pytest.approx(direct[:, 1].mean(), abs=1e-6)
+        err = direct.std(axis=0, ddof=1) / math.sqrt(len(direct))
+        assert tail["C6"][1] == pytest.approx(err[0], rel=1e-4, abs=1e-8)
 
 
 def test_sq_over_f2(scheduler, outputs):
