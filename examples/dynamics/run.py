@@ -4,11 +4,13 @@
     python examples/dynamics/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 Per model and f: the relaxation time tau_alpha (F_s first below 1/e, linear interpolation in
-log t; none if F_s stays above it over the window: arrested), the long-time MSD slope (a power
-law over lags from LATE_PERSISTENCE persistence times 2 tau (the orientation correlation time,
-SPEC §1) to the window's end, range recorded), Psi_6, the fraction of particles that changed
-site and <u^2> from the nearest site (``_scene_runner.order_point``); per model the dynamical
-melting interval (largest arrested f, smallest relaxing f).
+log t; none if F_s stays above it over the window: arrested; where F_s is below 1/e at the
+first lag, tau_alpha is none and ``tau_alpha_below`` gives that lag, its upper bound), the
+long-time MSD slope (a power law over lags from LATE_PERSISTENCE persistence times 2 tau (the
+orientation correlation time, SPEC §1) to the window's end, range recorded), Psi_6, the
+fraction of particles that changed site and <u^2> from the nearest site
+(``_scene_runner.order_point``); per model the dynamical melting interval (largest arrested
+f, smallest relaxing f).
 """
 
 from __future__ import annotations
@@ -29,17 +31,20 @@ MODELS = ("abp", "pabp")
 LATE_PERSISTENCE = 5.0
 
 
-def relaxation_time(t: np.ndarray, fs: np.ndarray) -> float | None:
-    """First t where F_s falls below 1/e (interpolated in log t), or None."""
+def relaxation_time(t: np.ndarray, fs: np.ndarray) -> tuple[float | None, float | None]:
+    """tau_alpha, the first t where F_s falls below 1/e (interpolated in log t), and an upper
+    bound where it cannot be resolved: ``(tau_alpha, None)``; ``(None, t[0])`` if F_s is
+    already below 1/e at the first lag t[0] (tau_alpha < t[0]); ``(None, None)`` if F_s stays
+    above 1/e over the window (arrested)."""
     below = np.flatnonzero(fs < math.exp(-1.0))
     if below.size == 0:
-        return None
+        return None, None
     i = int(below[0])
     if i == 0:
-        return float(t[0])
+        return None, float(t[0])
     x0, x1 = math.log(t[i - 1]), math.log(t[i])
     y0, y1 = fs[i - 1], fs[i]
-    return float(math.exp(x0 + (math.exp(-1.0) - y0) * (x1 - x0) / (y1 - y0)))
+    return float(math.exp(x0 + (math.exp(-1.0) - y0) * (x1 - x0) / (y1 - y0))), None
 
 
 def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
@@ -54,9 +59,10 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
             t, msd, fs = dyn["t"], dyn["msd"], dyn["Fs"]
             fit = sr.power_law(t, msd, t_min, t.max()) if t.max() >= 2 * t_min else None
             order = sr.order_point(runs)
-            tau_alpha = relaxation_time(t, fs)
+            tau_alpha, below = relaxation_time(t, fs)
             return ({
-                "tau_alpha": tau_alpha, "arrested": tau_alpha is None,
+                "tau_alpha": tau_alpha, "tau_alpha_below": below,
+                "arrested": tau_alpha is None and below is None,
                 "Fs_final": float(fs[-1]), "t_max": float(t.max()),
                 "msd_slope": fit["slope"] if fit else None,
                 "msd_slope_err": fit["slope_error"] if fit else None,
@@ -72,7 +78,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
         out["models"][model] = {
             "points": points,
             "dynamical_melting_interval": sr.melting_interval(
-                f, [0.0 if p["tau_alpha"] is not None else 1.0 for p in points]),
+                f, [1.0 if p["arrested"] else 0.0 for p in points]),
             "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points]),
         }
         arrays[model] = curves

@@ -288,15 +288,31 @@ def test_dynamics(scheduler, outputs):
     # ABP f = 0.2: a liquid; from 5 persistence times on its MSD slope is 1, up to the
     # persistent walk's 1 + 2 tau / t (< 1.25) and caging
     liquid = abp[0.2]
-    assert liquid["Psi_6"] < 0.5 and liquid["tau_alpha"] is not None
+    assert liquid["Psi_6"] < 0.5 and not liquid["arrested"]
     assert 0.8 < liquid["msd_slope"] < 1.3, liquid
     assert liquid["msd_fit_range"][0] >= 5 * 2 * 25.0
     # the solids stay arrested over the window: F_s does not decay
     for p in (abp[0.05], pabp[0.05]):
         assert p["arrested"] and p["Fs_final"] > 0.8, p
         assert p["hopped_fraction"] == 0.0, p  # and every disk keeps its site
-    assert pabp[0.2]["tau_alpha"] is not None
+    assert not pabp[0.2]["arrested"]
+    for p in (liquid, pabp[0.2]):  # a value, or the first lag as its upper bound
+        assert (p["tau_alpha"] is None) != (p["tau_alpha_below"] is None), p
     assert s["models"]["abp"]["dynamical_melting_interval"] == [0.05, 0.2]
+
+
+def test_relaxation_time_interpolates_in_log_t_or_gives_a_bound():
+    relaxation_time = importlib.import_module("dynamics.run").relaxation_time
+    t = 10.0 * np.arange(1, 41)
+    # F_s linear in log t crosses 1/e exactly where the interpolation puts it
+    tau = 123.0
+    fs = math.exp(-1.0) - 0.2 * np.log(t / tau)
+    value, bound = relaxation_time(t, fs)
+    assert value == pytest.approx(tau, rel=1e-12) and bound is None
+    # decayed before the first lag: no value, the first lag bounds it
+    assert relaxation_time(t, np.exp(-t / 4.0)) == (None, 10.0)
+    # never below 1/e over the window: arrested
+    assert relaxation_time(t, np.full(t.size, 0.9)) == (None, None)
 
 
 def test_psi6_t(scheduler, outputs):
