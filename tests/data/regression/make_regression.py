@@ -7,6 +7,11 @@ compares. Regenerate only when a change of behaviour is intended, and say so in 
 
     python tests/data/regression/make_regression.py            # all cases
     python tests/data/regression/make_regression.py pabp_fused # one case
+    python tests/data/regression/make_regression.py --extend   # add new outputs only
+
+``--extend`` is for a change that adds outputs and keeps the others: it reruns each case, checks
+that every frozen array is reproduced (:func:`compare`, as the test does), and adds the new
+arrays to the file, leaving the frozen ones and ``__meta__`` as they are.
 """
 
 from __future__ import annotations
@@ -44,6 +49,9 @@ CASES: dict[str, dict] = {
 #: cases whose engine is not bit-reproducible run to run (OpenMM CPU kernels, float32,
 #: multithreaded summation order): compared with this relative tolerance instead of exactly.
 TOLERANT = {"pabp_kernel_cpu": 1e-4}
+
+#: analysis results: finufft's threaded sums and Qhull differ at ~1e-16 from run to run.
+ANALYSIS_RTOL, ANALYSIS_ATOL = 1e-9, 1e-12
 
 #: analysis options held fixed so the data does not depend on pipeline defaults.
 ANALYSIS = dict(q_max=5.0, steady_fraction=0.5, max_frames=50, correlation_frames=5)
@@ -88,15 +96,42 @@ def run_case(name: str, workdir: Path) -> dict[str, np.ndarray]:
     return out
 
 
+def compare(case: str, got: dict[str, np.ndarray], frozen: dict[str, np.ndarray]) -> None:
+    """Assert that ``got`` reproduces every array of ``frozen``: frames bit for bit (to
+    :data:`TOLERANT` for the cases listed there), analysis arrays to :data:`ANALYSIS_RTOL`."""
+    tolerant = TOLERANT.get(case)
+    for key, want in frozen.items():
+        assert key in got, f"{case}: output {key} is gone"
+        have = got[key]
+        assert have.shape == want.shape, key
+        if key.startswith("frames/") and tolerant is None:
+            np.testing.assert_array_equal(have, want, err_msg=key)
+        else:
+            rtol = tolerant if tolerant is not None else ANALYSIS_RTOL
+            np.testing.assert_allclose(have, want, rtol=rtol, atol=ANALYSIS_ATOL * 1e3
+                                       if tolerant else ANALYSIS_ATOL, err_msg=key)
+
+
 def main(names: list[str]) -> None:
     import openactive
 
+    extend = "--extend" in names
+    names = [n for n in names if n != "--extend"]
     with tempfile.TemporaryDirectory() as tmp:
         for name in names or list(CASES):
             arrays = run_case(name, Path(tmp))
+            path = HERE / f"{name}.npz"
+            if extend:
+                with np.load(path) as data:
+                    frozen = {k: data[k] for k in data.files}
+                compare(name, arrays, {k: v for k, v in frozen.items() if k != "__meta__"})
+                new = sorted(set(arrays) - set(frozen))
+                np.savez_compressed(path, **frozen, **{k: arrays[k] for k in new})
+                print(f"{name}: {len(new)} arrays added: {', '.join(new) or 'none'}")
+                continue
             meta = {"case": name, "scene": CASES[name],
                     "openactive_version": openactive.__version__}
-            np.savez_compressed(HERE / f"{name}.npz", __meta__=json.dumps(meta), **arrays)
+            np.savez_compressed(path, __meta__=json.dumps(meta), **arrays)
             print(f"{name}: {len(arrays)} arrays")
 
 
