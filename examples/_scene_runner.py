@@ -295,19 +295,13 @@ def displacement_series(run: Run) -> dict[str, np.ndarray]:
     site, and ``"hopped_fraction"``, the fraction of particles nearer another site than their
     own (:func:`openactive.analysis.nearest_site_displacements`: the elastic part of u^2 and
     the particles that changed site, which <u^2> from the sites counts too)."""
-    from openactive.analysis import displacements, mean_u2, nearest_site_displacements
+    from openactive.analysis import site_change_series
 
     traj = run.trajectory()
     lo, hi = run.summary["steady_window"]
     a = float(run.summary["box"][0]) / int(run.summary["n_x"])
     pos = np.asarray(traj.positions[lo:hi + 1], dtype=np.float64)
-    out = {k: np.empty(len(pos)) for k in ("u2", "u2_nearest_site", "hopped_fraction")}
-    for k, p in enumerate(pos):
-        u = displacements(p, traj.reference)
-        site, changed = nearest_site_displacements(u, a)
-        out["u2"][k], out["u2_nearest_site"][k] = mean_u2(u), mean_u2(site)
-        out["hopped_fraction"][k] = np.mean(changed)
-    return out
+    return site_change_series(pos, traj.reference, a)
 
 
 #: Where the linear response of :mod:`openactive.theory` holds (README, ``benchmarks/RESULTS.md``):

@@ -35,6 +35,7 @@ from openactive.analysis.spectrum import (
     displacements,
     mean_u2,
     nearest_site_displacements,
+    site_change_series,
 )
 from openactive.analysis.structure import (
     StaticStructureFactor,
@@ -65,6 +66,7 @@ __all__ = [
     "radial_average",
     "reciprocal_grid",
     "self_intermediate_scattering",
+    "site_change_series",
     "structure_factor",
     "translational",
     "u2_fit",

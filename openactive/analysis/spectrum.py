@@ -82,6 +82,22 @@ def nearest_site_displacements(
     return site - site.mean(axis=-2, keepdims=True), np.any(R != 0.0, axis=-1)
 
 
+def site_change_series(
+    positions: np.ndarray, reference: np.ndarray, a: float
+) -> dict[str, np.ndarray]:
+    """Per frame of ``(T, N, 2)`` positions [length]: ``"u2"``, <u^2> from the ``reference``
+    sites (:func:`displacements`, :func:`mean_u2`); ``"u2_nearest_site"``, <u^2> from each
+    particle's nearest site, and ``"hopped_fraction"``, the fraction nearer another site than
+    their own (:func:`nearest_site_displacements`, spacing ``a``). Each ``(T,)``."""
+    out = {k: np.empty(len(positions)) for k in ("u2", "u2_nearest_site", "hopped_fraction")}
+    for k, p in enumerate(positions):
+        u = displacements(p, reference)
+        site, changed = nearest_site_displacements(u, a)
+        out["u2"][k], out["u2_nearest_site"][k] = mean_u2(u), mean_u2(site)
+        out["hopped_fraction"][k] = np.mean(changed)
+    return out
+
+
 def lattice_modes(displacements: np.ndarray, n_x: int, n_y: int) -> np.ndarray:
     """u_q for every lattice mode, ``(..., n_y, n_x, 2)`` complex, indexed ``[n, m]`` as
     :func:`openactive.crystal.lattice_wavevectors`.

@@ -16,13 +16,11 @@ from openactive.analysis import (
     Correlation,
     DisplacementSpectrum,
     StaticStructureFactor,
-    displacements,
     global_order,
     hexatic,
-    mean_u2,
     msd,
-    nearest_site_displacements,
     self_intermediate_scattering,
+    site_change_series,
     translational,
 )
 from openactive.atomic import atomic_save_npz
@@ -194,13 +192,9 @@ def timeseries(run) -> dict:
     ts = np.array([global_order(run.psi6[t][0]) for t in run.series])
     defects = np.array([np.mean(run.psi6[t][1] != 6) for t in run.series])
     a = run.box[0] / run.traj.n_x
-    u2, hopped, u2_site = (np.empty(len(run.series)) for _ in range(3))
-    for k, t in enumerate(run.series):
-        u = displacements(run.positions[t], run.reference)
-        site, changed = nearest_site_displacements(u, a)
-        u2[k], u2_site[k], hopped[k] = mean_u2(u), mean_u2(site), np.mean(changed)
+    sites = site_change_series([run.positions[t] for t in run.series], run.reference, a)
     _save(run, "timeseries.npz", frames=run.series, t=run.times[run.series], psi6=ts,
-          defect_fraction=defects, u2=u2, hopped_fraction=hopped, u2_nearest_site=u2_site)
+          defect_fraction=defects, **sites)
     if run.figures:
         from openactive.figures import plot_order_timeseries, save
 
