@@ -198,6 +198,23 @@ def run_part(name: str, sweep_file: Path, out: Path, override: Mapping[str, Any]
     return part
 
 
+class UnfinishedRuns(RuntimeError):
+    """``--analyse-only`` found points of a scene that are not finished (none is analysed)."""
+
+
+def unfinished_points(name: str, sweep_file: Path, out: Path,
+                      override: Mapping[str, Any] | None) -> dict[str, str]:
+    """The points of one part that are not finished in ``OUT/<part>/`` (point -> its state,
+    :meth:`openactive.Sweep.states`); nothing runs."""
+    import openactive
+    from openactive.sweep import SweepSpec
+
+    tables = sweep_tables(sweep_file, override)
+    spec = SweepSpec.from_dict(tables, base_dir=Path(sweep_file).parent, source=Path(sweep_file))
+    states = openactive.Sweep(spec, out / name, progress=False).states()
+    return {p: st for p, st in states.items() if st != "finished"}
+
+
 def local_client(workers: int | None = None):
     """A Dask client on a LocalCluster like the one :class:`openactive.Sweep` starts (one
     single-threaded worker process per core), to share between the parts of a scene."""
@@ -506,7 +523,8 @@ def preset_label(summary: Mapping[str, Any]) -> str:
 
 def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = None, *,
               client: Any = None, scheduler: str | None = None, publish: bool = False,
-              progress: bool = True, paper: Sequence[str] = ()) -> dict:
+              progress: bool = True, paper: Sequence[str] = (),
+              analyse_only: bool = False) -> dict:
     """Run every part of ``scene`` at its preset, analyse, draw, write the summary.
 
     Args:
@@ -521,9 +539,16 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
         publish: copy the figures into the scene's directory and the summary into
             ``examples/results/runs/<scene>.json``.
         progress: progress lines of the sweeps.
+        analyse_only: run nothing: analyse and draw the runs already finished, after checking
+            that every point of every part is (a publish of runs made earlier, without the
+            risk of starting hours of runs for a point that is missing).
 
     Returns:
         The summary (as written to ``OUT/<scene>/summary.json``).
+
+    Raises:
+        UnfinishedRuns: with ``analyse_only``, the points that are not finished, per part,
+            before anything is analysed.
     """
     presets = part_presets(scene, preset, paper)
     used = set(presets.values())
@@ -532,9 +557,34 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
     def root(p: str) -> Path:
         return Path(out) if out is not None else default_output(scene, p)
 
+    def file(name: str) -> str:
+        return "small" if presets[name] == "smoke" else presets[name]
+
+    def override(name: str) -> dict:
+        return scene.smoke.get(name, {}) if presets[name] == "smoke" else {}
+
+    if analyse_only:
+        missing = {}
+        for name, where in scene.parts.items():
+            todo = unfinished_points(name, Path(where) / f"{name}_{file(name)}.toml",
+                                     root(presets[name]), override(name))
+            if todo:
+                missing[name] = todo
+        if missing:
+            lines = [f"  {name} ({presets[name]}, {root(presets[name]) / name}): "
+                     + ", ".join(f"{p} ({st})" for p, st in todo.items())
+                     for name, todo in missing.items()]
+            queue = [f"{scene.shares or scene.name}/{n}" for n in missing
+                     if presets[n] == "paper"]
+            raise UnfinishedRuns(
+                f"--analyse-only: scene {scene.name!r} has points that are not finished:\n"
+                + "\n".join(lines) + "\nrun them first: the same command without "
+                "--analyse-only"
+                + (f", or bash examples/results/paper_queue.sh {' '.join(queue)}"
+                   if queue else ""))
     t0 = time.perf_counter()
     own = None
-    if client is None and scene.parts:
+    if client is None and scene.parts and not analyse_only:
         if scheduler is not None:
             from distributed import Client
 
@@ -546,14 +596,10 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
         # of one part while the next waits
         from concurrent.futures import ThreadPoolExecutor
 
-        def file(name: str) -> str:
-            return "small" if presets[name] == "smoke" else presets[name]
-
         with ThreadPoolExecutor(max_workers=max(1, len(scene.parts))) as pool:
             futures = {
                 name: pool.submit(run_part, name, Path(where) / f"{name}_{file(name)}.toml",
-                                  root(presets[name]),
-                                  scene.smoke.get(name, {}) if presets[name] == "smoke" else {},
+                                  root(presets[name]), override(name),
                                   client=client, progress=progress and len(scene.parts) == 1,
                                   preset=presets[name])
                 for name, where in scene.parts.items()
@@ -614,6 +660,9 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
     parser.add_argument("--scheduler", default=None,
                         help="address of an existing Dask scheduler (tcp://HOST:8786); OUT must "
                              "be on a path its workers share")
+    parser.add_argument("--analyse-only", action="store_true",
+                        help="run nothing: analyse the finished runs (stops, naming them, if "
+                             "any point of a part is not finished)")
     parser.add_argument("--publish", action="store_true",
                         help="copy the figures into the scene's directory and the summary into "
                              "examples/results/runs/ (what is committed)")
@@ -622,8 +671,12 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
         part_presets(scene, args.preset, args.paper)
     except ValueError as exc:
         parser.error(str(exc))
-    summary = run_scene(scene, args.preset, args.output, scheduler=args.scheduler,
-                        publish=args.publish, paper=args.paper)
+    try:
+        summary = run_scene(scene, args.preset, args.output, scheduler=args.scheduler,
+                            publish=args.publish, paper=args.paper,
+                            analyse_only=args.analyse_only)
+    except UnfinishedRuns as exc:
+        parser.exit(2, f"{parser.prog}: {exc}\n")
     out = Path(args.output) if args.output else default_output(scene, summary["preset"])
     print(f"{scene.name} ({summary['preset']}): {summary['wall_s']:.0f} s; summary "
           f"{out / scene.name / 'summary.json'}; figures {', '.join(summary['figures'])}",

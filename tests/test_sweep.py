@@ -57,8 +57,11 @@ def test_grid_on_two_workers_results_means_figures_and_skip(tmp_path, scheduler)
             "grid": {"f": [0.02, 0.05], "seed": [1, 2]},
             "analysis": {"what": WHAT, "figures": False}}
     out = tmp_path / "sweep"
+    assert set(Sweep(spec, out).states().values()) == {"new"}  # nothing there yet
     result = Sweep(spec, out, scheduler=scheduler, progress=False).run()
     assert result.ok and not result.skipped
+    states = Sweep(spec, out).states()
+    assert len(states) == 8 and set(states.values()) == {"finished"}
     rows = _read(out / "results.csv")
     assert [r["name"] for r in rows] == [
         f"n_x={n}_n_y={n}_f={f}_seed={s}" for n in (8, 12) for f in (0.02, 0.05) for s in (1, 2)]
@@ -126,6 +129,10 @@ figures = false
     rows = {r["name"]: r for r in _read(out / "results.csv")}
     assert rows["f=0.05"]["status"] == "completed" and float(rows["f=0.05"]["Psi_6"]) > 0.9
     assert rows["f=50.0"]["status"] == "failed" and rows["f=50.0"]["Psi_6"] == ""
+    # a failed run is not finished (the next sweep tries it again); an invalid scene never runs
+    states = Sweep(sweep_file, out).states()
+    assert states["f=0.05"] == "finished" and states["f=-1.0"] == "invalid"
+    assert states["f=50.0"] in ("new", "resume")
 
 
 def test_resume_after_kill_gives_the_uninterrupted_results(tmp_path, scheduler):
@@ -168,6 +175,9 @@ figures = false
     started = {p.parent.name for p in out.glob("*/checkpoint.npz")}
     finished = {p.parent.name for p in out.glob("*/sweep.json")}
     assert started - finished, "the kill came after every run had finished"
+    states = Sweep(sweep_file, out).states()
+    assert {n for n, st in states.items() if st == "finished"} == finished
+    assert {n for n, st in states.items() if st == "resume"} == started - finished
 
     again = Sweep(sweep_file, out, scheduler=scheduler, progress=False).run()
     assert again.ok, [r["message"] for r in again.failed]

@@ -6,8 +6,9 @@
 #
 # PART is <scene>/<part>, for example u2_vs_N/jtvm. The runs go where the scene scripts look
 # for them (runs/examples/<scene>-paper/<part>/, relative to the repository root), so that
-#     python examples/<scene>/run.py --paper <part> [<part> ...] --publish
-# then analyses them (the parts not named run at the small preset). Interrupt it at any time
+#     python examples/<scene>/run.py --paper <part> [<part> ...] --analyse-only --publish
+# then analyses them (the parts not named at the small preset; --analyse-only stops, naming
+# them, if some point is not finished instead of running it). Interrupt it at any time
 # and start it again: finished points are skipped, the others resume from their checkpoints.
 # Each part's progress goes to runs/examples/logs/<scene>_<part>.log, and one line per part
 # started and ended to runs/examples/logs/queue.log. Wall minutes on 2 cores (one worker

@@ -244,8 +244,9 @@ class Sweep:
         lines.append(f"{'point':<{width}}  {'model':<7} {'N':>7} {'steps':>9} "
                      f"{'steps x N':>11} {'est. [s]':>9}  state")
         total_cost = total_s = 0.0
+        states = self.states()
         for p in self.points:
-            state = self._state(p)
+            state = states[p.name]
             if p.scene is None:
                 lines.append(f"{p.name:<{width}}  {'-':<7} {'-':>7} {'-':>9} {'-':>11} "
                              f"{'-':>9}  invalid: {p.error}")
@@ -261,13 +262,20 @@ class Sweep:
                      "openactive.sweep.spec.THROUGHPUT; analysis not included)")
         return "\n".join(lines)
 
-    def _state(self, p: Point) -> str:
-        d = self.output / p.name
-        if p.scene is not None and finished_row(d, p.scene) is not None:
-            return "finished"
-        if RunDirectory(d).has_checkpoint:
-            return "resume"
-        return "new"
+    def states(self) -> dict[str, str]:
+        """Each point's state in ``output`` (nothing runs): ``"finished"`` (skipped by
+        :meth:`run`), ``"resume"`` (a checkpoint to resume from), ``"new"``, or ``"invalid"``
+        (its scene failed validation)."""
+        out = {}
+        for p in self.points:
+            d = self.output / p.name
+            if p.scene is None:
+                out[p.name] = "invalid"
+            elif finished_row(d, p.scene) is not None:
+                out[p.name] = "finished"
+            else:
+                out[p.name] = "resume" if RunDirectory(d).has_checkpoint else "new"
+        return out
 
     # ---------------------------------------------------------------------------- run
     def run(self) -> SweepResult:

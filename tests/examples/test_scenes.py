@@ -231,6 +231,10 @@ def test_c6_cq0_vs_f(scheduler, outputs):
         assert pts[solid]["C6_tail"] > 0.8 and pts[solid]["Cq0_tail"] > 0.6, pts[solid]
         assert pts[liquid]["C6_tail"] < 0.3 and pts[liquid]["Cq0_tail"] < 0.3, pts[liquid]
         assert s["models"][model]["melting_interval"] == [solid, liquid]
+    # --analyse-only (no cluster, nothing runs) gives the same numbers from the same runs
+    again = sr.run_scene(scene("c6_cq0_vs_f"), "smoke", outputs("c6_cq0_vs_f"),
+                         progress=False, analyse_only=True)
+    assert again["models"] == s["models"]
     # the tails come from the pair sums the pipeline kept per frame and bin: against a direct
     # O(N^2) pair average over the same frames, psi recomputed from the trajectory
     from openactive.analysis import hexatic, translational
@@ -388,6 +392,26 @@ def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, mo
         sr.part_presets(fake, "small", ["c"])
     with pytest.raises(ValueError, match="preset 'huge'"):
         sr.part_presets(fake, "huge")
+
+
+def test_analyse_only_names_the_unfinished_points_and_runs_nothing(tmp_path, monkeypatch):
+    """``--analyse-only`` on a part whose runs are missing stops before any run or analysis,
+    naming each unfinished point and its state, and the queue command for paper parts."""
+    def no_run(*args, **kwargs):
+        raise AssertionError("run_part called: --analyse-only must not run")
+
+    monkeypatch.setattr(sr, "run_part", no_run)
+    c6 = scene("c6_cq0_vs_f")
+    with pytest.raises(sr.UnfinishedRuns) as err:
+        sr.run_scene(c6, "smoke", tmp_path, analyse_only=True, progress=False)
+    text = str(err.value)
+    for model, f in (("pabp", (0.05, 0.2)), ("abp", (0.02, 0.2))):
+        assert f"{model} (smoke, {tmp_path / model})" in text
+        assert all(f"f={x}_seed=1 (new)" in text for x in f)
+    assert "paper_queue.sh" not in text  # no paper part: the queue would not run them
+    with pytest.raises(sr.UnfinishedRuns, match="paper_queue.sh c6_cq0_vs_f/pabp$"):
+        sr.run_scene(c6, "smoke", tmp_path, analyse_only=True, paper=["pabp"])
+    assert not any(tmp_path.iterdir())  # nothing written
 
 
 def test_results_summary_is_rebuilt_from_the_committed_runs():
