@@ -24,7 +24,12 @@ the runs and their analyses, one core each, summed over the parts used) and from
 - ``beyond_the_study`` (issue 8 §4): the small-q exponent of S(q) of jtVM and SPVM at
   N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
   next to the fit-free linear response's exponent over the same shells
-  (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs; and
+  (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs;
+  ``u2_finite_time`` (ABP, pABP, from ``examples/u2_vs_N/finite_time.py``): per N of the
+  u2_vs_N paper runs, the slowest relaxation time, the time <u^2>(t) takes from the lattice
+  start to reach 99 % of its stationary value, the bias of the steady window's mean and the
+  measured <u^2> over the window's prediction (linear response, no fit), and the affine
+  growth rate C^f measured, predicted stationary and predicted over the window; and
   ``site_changes`` (pABP, jtVM, from ``order_vs_f``): the smallest f at which particles (cells)
   have moved on to another lattice site, and per f up to the melting interval's upper end the
   fraction that has, <u^2> from the sites and from the nearest site, and whether the latter
@@ -166,7 +171,8 @@ def beyond() -> dict:
     """Issue 8 §4, from the JSONs its scripts commit: the small-q exponent of S(q) of the
     vertex models at N = 16384 (``examples/sq_tissue/sq_tissue.json``) and of pABP against
     its fit-free linear response at larger N and smaller f
-    (``examples/sq_over_f2/small_q_exponent_cases.json``), each with its source."""
+    (``examples/sq_over_f2/small_q_exponent_cases.json``), and the finite-run bias of
+    <u^2>(N) (``examples/u2_vs_N/finite_time.json``), each with its source."""
     tissue = json.loads((EXAMPLES / "sq_tissue" / "sq_tissue.json").read_text())
     cases = json.loads((EXAMPLES / "sq_over_f2" / "small_q_exponent_cases.json").read_text())
     vertex = {}
@@ -190,7 +196,19 @@ def beyond() -> dict:
             "sq_exponent_linear_response": _slope(c["slope_linear_response"]),
             "source": f"examples/sq_over_f2/{c['file']}",
         })
+    finite = json.loads((EXAMPLES / "u2_vs_N" / "finite_time.json").read_text())
+    u2_finite_time = {
+        model: {"duration": m["duration"], "steady_window": m["steady_window"],
+                "points": [{k: p[k] for k in ("N", "tau_slow", "t_99", "window_bias",
+                                              "measured_over_window",
+                                              "measured_over_window_err")}
+                           for p in m["points"]],
+                "C_f_affine": {k: m["fits"][k]["C_f_affine"]
+                               for k in ("measured", "stationary", "window")},
+                "source": "examples/u2_vs_N/finite_time.json"}
+        for model, m in finite["models"].items()}
     return {"vertex_sq_N16384": vertex, "pabp_sq_vs_linear_response": pabp,
+            "u2_finite_time": u2_finite_time,
             "convention": "f in the study's convention (pABP applied f = f/2)"}
 
 

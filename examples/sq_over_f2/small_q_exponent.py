@@ -99,8 +99,7 @@ def linear_response(n_side: int, f: float) -> theory.DiskLinearResponse:
 
 def tau_slow(lr: theory.DiskLinearResponse) -> float:
     """Slowest relaxation time of the displacement modes, zeta / min_q eigenvalue of D(q)."""
-    q = lr.q.reshape(-1, 2)[1:]
-    return float(lr.zeta / np.linalg.eigvalsh(lr.dynamical_matrix(q)).min())
+    return lr.slowest_relaxation_time()
 
 
 def fits(q: np.ndarray, S: np.ndarray) -> dict:

@@ -35,7 +35,11 @@ from openactive.theory.lattice import (
     lattice_u2_inf,
     lattice_u2_variance,
 )
-from openactive.theory.linear_response import neighbour_vectors, stationary_covariance
+from openactive.theory.linear_response import (
+    neighbour_vectors,
+    stationary_covariance,
+    transient_covariance,
+)
 from openactive.theory.vertex_response import (
     VertexLinearResponse,
     hexagon_centroid_jacobian,
@@ -70,6 +74,7 @@ __all__ = [
     "spectrum_stress",
     "stationary_covariance",
     "structure_factor_small_q",
+    "transient_covariance",
     "u2_force",
     "u2_from_spectrum",
     "u2_inf_stress",

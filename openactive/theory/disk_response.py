@@ -40,6 +40,7 @@ from openactive.theory.linear_response import (
     _LinearResponse,
     neighbour_vectors,
     stationary_covariance,
+    transient_weights,
 )
 
 __all__ = ["disk_dynamical_matrix", "pabp_kernel", "DiskLinearResponse", "disk_u2"]
@@ -136,13 +137,41 @@ class DiskLinearResponse(_LinearResponse):
         """:func:`disk_dynamical_matrix` of this crystal at ``(..., 2)`` q."""
         return disk_dynamical_matrix(q, self.a, D=self.D, k=self.k)
 
-    def _mode_covariance(self, q: np.ndarray) -> np.ndarray:
+    def _noise(self, q: np.ndarray) -> np.ndarray:
+        """``(..., 2, 2)`` C(q): ``<lambda_q(t) lambda_q(0)^+> = N C(q) e^{-D_r |t|}``."""
         if self.model == "abp":
             amp = np.full(q.shape[:-1], (self.prefactor * self.f) ** 2 / 2.0)
         else:
             amp = (self.prefactor * self.f * pabp_kernel(q, self.a, self.D_prime)) ** 2 / 2.0
-        C = amp[..., None, None] * np.eye(2)
-        return stationary_covariance(self.dynamical_matrix(q), C, self.D_r, self.zeta)
+        return amp[..., None, None] * np.eye(2)
+
+    def _mode_covariance(self, q: np.ndarray) -> np.ndarray:
+        return stationary_covariance(self.dynamical_matrix(q), self._noise(q), self.D_r,
+                                     self.zeta)
+
+    def slowest_relaxation_time(self) -> float:
+        """``zeta / min_{q != 0} eigenvalue of D(q)`` [time]: the relaxation time of the
+        slowest displacement mode (a transverse mode at q_min = 2 pi / L; it grows as L^2)."""
+        q = self._q.reshape(-1, 2)[1:]
+        return float(self.zeta / np.linalg.eigvalsh(self.dynamical_matrix(q)).min())
+
+    def u2_at(self, t: float | np.ndarray) -> np.ndarray:
+        """``<u^2>(t)`` [length^2] of a crystal started on its lattice sites (u = 0) with its
+        orientations already random (SPEC §1's initial state), at times ``t`` [time] >= 0:
+        ``(1/N) sum_{q != 0} tr Sigma_q(t)`` with :func:`transient_covariance`. It tends to
+        :attr:`u2` as t -> infinity; its slowest modes (rate ~ mu q_min^2 / zeta, q_min =
+        2 pi / L) set how long a run of N particles must be before <u^2> is steady."""
+        times = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        if not np.all(times >= 0):
+            raise ValueError(f"t = {t!r}: need t >= 0 (time since the lattice start)")
+        q = self._q.reshape(-1, 2)[1:]  # q = 0 is the centre of mass, removed
+        # tr Sigma(t) = sum_k (V^+ C V)_kk W_kk(t) / zeta^2: one eigen-decomposition for all t
+        evals, V = np.linalg.eigh(self.dynamical_matrix(q))
+        rate = evals / self.zeta
+        ct = np.real(np.einsum("mik,mij,mjk->mk", V.conj(), self._noise(q), V)) / self.zeta**2
+        out = np.array([float((ct * transient_weights(rate, rate, self.D_r, x)).sum()) / self.N
+                        for x in times])
+        return out if np.ndim(t) else np.float64(out[0])
 
     def elastic_moduli(self, q: float = 1e-4) -> tuple[float, float]:
         """``(B, mu)`` [energy/length^2] from the acoustic eigenvalues at small |q| along x:

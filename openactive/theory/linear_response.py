@@ -40,7 +40,8 @@ from openactive.crystal import (
     mode_phases,
 )
 
-__all__ = ["stationary_covariance", "neighbour_vectors"]
+__all__ = ["stationary_covariance", "transient_covariance", "transient_weights",
+           "neighbour_vectors"]
 
 
 def stationary_covariance(D: np.ndarray, C: np.ndarray, nu: float, zeta: float = 1.0) -> np.ndarray:
@@ -75,6 +76,63 @@ def stationary_covariance(D: np.ndarray, C: np.ndarray, nu: float, zeta: float =
     gk, gl = rate[..., :, None], rate[..., None, :]
     W = (1.0 / (gk + gl)) * (1.0 / (gk + nu) + 1.0 / (gl + nu))
     return V @ (Ct * W) @ np.conj(np.swapaxes(V, -1, -2))
+
+
+def _decay_integral(a: np.ndarray, t: float) -> np.ndarray:
+    """``int_0^t e^{-a x} dx = (1 - e^{-a t}) / a`` (``t`` at a = 0), for a >= 0."""
+    a = np.asarray(a, dtype=np.float64)
+    small = np.abs(a * t) < 1e-8
+    safe = np.where(small, 1.0, a)
+    return np.where(small, t * (1.0 - 0.5 * a * t), -np.expm1(-safe * t) / safe)
+
+
+def _one_sided(A: np.ndarray, B: np.ndarray, t: float) -> np.ndarray:
+    """``int_0^t dx e^{-A x} (1 - e^{-(B - A) x}) / (B - A) = (E(A) - E(B)) / (B - A)``,
+    E = :func:`_decay_integral`, for A, B > 0, with its limit where B -> A."""
+    d = B - A
+    near = np.abs(d) <= 1e-6 * np.maximum(A, B)
+    safe = np.where(near, 1.0, d)
+    # the limit -dE/dA = (E(A) - t e^{-A t}) / A
+    limit = (_decay_integral(A, t) - t * np.exp(-A * t)) / A
+    return np.where(near, limit, (_decay_integral(A, t) - _decay_integral(B, t)) / safe)
+
+
+def transient_covariance(D: np.ndarray, C: np.ndarray, nu: float, t: float,
+                         zeta: float = 1.0) -> np.ndarray:
+    """Covariance ``<u(t) u(t)^+>`` of ``zeta du/dt = -D u + lambda`` started at u(0) = 0 with
+    the noise already stationary, ``<lambda(s) lambda(s')^+> = C exp(-nu |s - s'|)`` (a
+    crystal started on its lattice sites with random orientations, SPEC §1).
+
+    In the eigenbasis of :func:`stationary_covariance`, ``Sigma(t) = V [(V^+ C V / zeta^2) o
+    W(t)] V^+`` with ``W_kl(t) = int_0^t int_0^t e^{-Gamma_k x - Gamma_l y - nu |x - y|} dx dy``
+    (in closed form; W(t) -> the stationary W as t -> infinity, and ~ t^2 for small t).
+
+    Args:
+        D, C, nu, zeta: as for :func:`stationary_covariance`.
+        t: time since the start [time], >= 0.
+
+    Returns:
+        ``(..., n, n)`` complex numpy.ndarray ``<u(t) u(t)^+>`` [length^2].
+    """
+    if not nu > 0 or not zeta > 0:
+        raise ValueError(f"need nu > 0 and zeta > 0, got nu={nu!r}, zeta={zeta!r}")
+    if not t >= 0:
+        raise ValueError(f"t = {t!r}: need t >= 0 (time since the lattice start)")
+    evals, V = np.linalg.eigh(D)
+    if np.any(evals <= 0):
+        raise ValueError(f"the dynamical matrix has a non-positive eigenvalue "
+                         f"{float(evals.min()):.3e}: linear response needs a rigid lattice")
+    rate = evals / zeta
+    Ct = np.conj(np.swapaxes(V, -1, -2)) @ C @ V / zeta**2
+    W = transient_weights(rate[..., :, None], rate[..., None, :], nu, t)
+    return V @ (Ct * W) @ np.conj(np.swapaxes(V, -1, -2))
+
+
+def transient_weights(gk: np.ndarray, gl: np.ndarray, nu: float, t: float) -> np.ndarray:
+    """``W_kl(t) = int_0^t int_0^t e^{-gk x - gl y - nu |x - y|} dx dy`` for rates gk, gl > 0
+    [1/time] (broadcast), the weights of :func:`transient_covariance`: the halves y < x and
+    y > x of the double integral, each a difference of one-sided decay integrals."""
+    return _one_sided(gk + nu, gk + gl, t) + _one_sided(gl + nu, gk + gl, t)
 
 
 def neighbour_vectors(a: float, r_max: float) -> np.ndarray:

@@ -167,14 +167,16 @@ def test_linear_response_vs_particle_simulation(model, n, T):
 
 
 def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000.0, R=16,
-                   seed=0):  # fmt: skip
+                   seed=0, series=False):  # fmt: skip
     """Reference NumPy integrator of the nonlinear disk model of SPEC §1 (Euler-Maruyama,
     zeta = k = 1, D = 2, D' = 3, phi = 1), R independent replicas from the lattice with
     uniform random angles. The pair list is fixed at the lattice's pairs within D' (valid
     while no particle moves by ~(sqrt(3) a - D')/2 = 0.15, true at f = 0.01).
 
     Returns:
-        ``(R,)`` time-averaged <u^2> of each replica (centre-of-mass drift removed).
+        ``(R,)`` time-averaged <u^2> of each replica (centre-of-mass drift removed); with
+        ``series``, ``(times, (R, n_samples) <u^2>)`` at every sample instead (one per time
+        unit, the first a step after t_burn).
     """
     from scipy.sparse import coo_matrix
 
@@ -194,7 +196,7 @@ def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000
     x = np.broadcast_to(r0, (R, N, 2)).copy()
     theta = rng.uniform(0, 2 * np.pi, size=(R, N))
     n_burn, n_run, every = int(t_burn / dt), int(t_run / dt), int(1.0 / dt)
-    acc, count = np.zeros(R), 0
+    acc, count, samples, times = np.zeros(R), 0, [], []
     for step in range(n_burn + n_run):
         d = x[:, j] - x[:, i]
         d -= L * np.round(d / L)
@@ -209,8 +211,13 @@ def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000
         x += dt * F
         theta += np.sqrt(dt / tau) * rng.standard_normal((R, N))
         if step >= n_burn and (step - n_burn) % every == 0:
-            acc += centred_u2(x - r0)
+            u2 = centred_u2(x - r0)
+            acc += u2
             count += 1
+            samples.append(u2)
+            times.append((step + 1) * dt)
+    if series:
+        return np.asarray(times), np.stack(samples, axis=1)
     return acc / count
 
 
@@ -226,3 +233,22 @@ def test_linear_response_vs_reference_simulation(model):
     pred = theory.disk_u2(16, 16, 0.01, 25.0, model)
     assert abs(sim / pred - 1) < 0.05, (sim, err, pred)
     assert abs(sim - pred) < 4 * err + 0.01 * pred, (sim, err, pred)
+
+
+def test_transient_u2_vs_reference_simulation():
+    """u2_at(t): <u^2> of crystals started on the lattice with random angles rises as the
+    linear response says, against 64 replicas of the NumPy reference integrator (ABP, N = 256,
+    f = 0.01, tau = 25: the rise takes ~50 time units, where u2_at goes from 0.06 to 0.9 of
+    its stationary value). Tolerance: 4 standard errors over replicas plus 2 % (nonlinearity
+    at f = 0.01 ~1 %, Euler at dt = 0.02 < 0.3 %); a stationary prediction misses by > 30 %
+    at t <= 10."""
+    t, u2 = simulate_disks(16, 16, 0.01, 25.0, "abp", t_burn=0.0, t_run=41.0, R=64, seed=5,
+                           series=True)
+    lr = theory.DiskLinearResponse(16, 16, 0.01, 25.0, "abp")
+    pick = [int(np.argmin(np.abs(t - x))) for x in (2.0, 5.0, 10.0, 20.0, 40.0)]
+    pred = lr.u2_at(t[pick])
+    mean = u2[:, pick].mean(axis=0)
+    err = u2[:, pick].std(axis=0, ddof=1) / np.sqrt(u2.shape[0])
+    assert np.all(np.abs(mean - pred) < 4 * err + 0.02 * pred), (t[pick], mean, err, pred)
+    assert np.all(pred[:3] < 0.7 * lr.u2)  # the test tells a rise from the stationary value
+

@@ -30,6 +30,76 @@ def test_stationary_covariance_solves_the_lyapunov_equation():
         theory.stationary_covariance(-D, C, nu, zeta)
 
 
+def _augmented(D, C, nu, zeta):
+    """The linear system (u, lambda) of which <u u^+> is the upper-left block: drift A and the
+    noise Q of d lambda = -nu lambda dt + sqrt(2 nu) C^(1/2) dW."""
+    n = D.shape[-1]
+    A = np.zeros((2 * n, 2 * n), dtype=complex)
+    A[:n, :n], A[:n, n:], A[n:, n:] = -D / zeta, np.eye(n) / zeta, -nu * np.eye(n)
+    Q = np.zeros_like(A)
+    Q[n:, n:] = 2 * nu * C
+    return A, Q
+
+
+@pytest.mark.parametrize("degenerate", [False, True])
+def test_transient_covariance_solves_the_lyapunov_differential_equation(degenerate):
+    """From u = 0 with the noise stationary, P(t) = P_inf + e^{At} (P(0) - P_inf) e^{A^+ t}
+    (P_inf the stationary Lyapunov solution, P(0) = diag(0, C)): an independent route through
+    scipy's expm. ``degenerate``: one mode relaxes at exactly the noise rate (Gamma = nu),
+    where the closed form takes its limit."""
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(7)
+    n, nu, zeta = 3, 0.3, 1.7
+    X = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+    V = np.linalg.qr(X)[0]
+    rates = np.array([nu, 0.05, 2.0]) if degenerate else rng.uniform(0.02, 3.0, n)
+    D = V @ np.diag(zeta * rates) @ V.conj().T
+    Y = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+    C = Y @ Y.conj().T
+    A, Q = _augmented(D, C, nu, zeta)
+    P_inf = solve_continuous_lyapunov(A, -Q)
+    P0 = np.zeros_like(A)
+    P0[n:, n:] = C
+    for t in (0.0, 1e-3, 0.7, 5.0, 80.0):
+        E = expm(A * t)
+        ref = (P_inf + E @ (P0 - P_inf) @ E.conj().T)[:n, :n]
+        got = theory.transient_covariance(D, C, nu, t, zeta)
+        assert np.allclose(got, ref, rtol=1e-9, atol=1e-12 * np.abs(P_inf).max()), t
+    # the limits: 0 at t = 0, C t^2 / zeta^2 at small t, the stationary covariance at large t
+    assert np.all(theory.transient_covariance(D, C, nu, 0.0, zeta) == 0)
+    t = 1e-4
+    assert np.allclose(theory.transient_covariance(D, C, nu, t, zeta), C * t**2 / zeta**2,
+                       rtol=1e-3)
+    assert np.allclose(theory.transient_covariance(D, C, nu, 1e4, zeta),
+                       theory.stationary_covariance(D, C, nu, zeta), rtol=1e-12)
+    with pytest.raises(ValueError, match="t >= 0"):
+        theory.transient_covariance(D, C, nu, -1.0, zeta)
+    with pytest.raises(ValueError, match="non-positive eigenvalue"):
+        theory.transient_covariance(-D, C, nu, 1.0, zeta)
+
+
+def test_disk_u2_at_rises_to_the_stationary_value():
+    """DiskLinearResponse.u2_at: the mode sum of transient_covariance (rebuilt here mode by
+    mode), 0 at t = 0, rising monotonically to u2; slowest_relaxation_time is 1 / the
+    smallest mode rate (brute force over the modes)."""
+    lr = theory.DiskLinearResponse(6, 4, 0.02, 5.0, "abp")
+    q = lr.wavevectors.reshape(-1, 2)[1:]
+    D = lr.dynamical_matrix(q)
+    C = (0.02**2 / 2) * np.eye(2)
+    t = np.array([0.0, 0.5, 3.0, 20.0, 200.0])
+    ref = [sum(np.trace(theory.transient_covariance(D[m], C, lr.D_r, x)).real
+               for m in range(len(q))) / lr.N for x in t]
+    assert np.allclose(lr.u2_at(t), ref, rtol=1e-12, atol=0)
+    rise = lr.u2_at(np.geomspace(0.01, 500, 60))
+    assert lr.u2_at(0.0) == 0 and np.all(np.diff(rise) >= 0) and rise[-1] > 100 * rise[0]
+    assert lr.u2_at(1e5) == pytest.approx(lr.u2, rel=1e-12)
+    rates = [np.linalg.eigvalsh(D[m]).min() / lr.zeta for m in range(len(q))]
+    assert lr.slowest_relaxation_time() == pytest.approx(1 / min(rates), rel=1e-12)
+    with pytest.raises(ValueError, match="t >= 0"):
+        lr.u2_at([1.0, -2.0])
+
+
 def test_linear_response_machinery_reproduces_the_harmonic_lattice():
     """D = k Q^2 (zeta + gamma Q^2 absorbed: gamma = 0), C = sigma^2 Q^2/(2 a^2) per component."""
     q = crystal.lattice_wavevectors(8, 6, 1.0).reshape(-1, 2)[1:]
