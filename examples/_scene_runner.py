@@ -15,6 +15,8 @@ runs the named parts at ``paper`` and the rest at ``--preset``: a scene whose pa
 done for some models only still has its figure and summary, with each part's preset in its
 provenance and the summary's ``"preset"`` ``"mixed"``. Without ``-o``, each part's runs live
 under the default output of its own preset, so paper runs are found again whatever the mix.
+``--analyse-only`` runs nothing: it analyses the finished runs, or stops naming the points
+that are not finished (:class:`UnfinishedRuns`).
 
 Statistics used by every scene:
 
@@ -171,6 +173,15 @@ def sweep_tables(sweep_file: Path, override: Mapping[str, Any] | None = None) ->
     return deep_merge(tables, override or {})
 
 
+def sweep_spec(sweep_file: Path, override: Mapping[str, Any] | None = None):
+    """``(tables, SweepSpec)`` of a sweep file with an override merged in."""
+    from openactive.sweep import SweepSpec
+
+    tables = sweep_tables(sweep_file, override)
+    spec = SweepSpec.from_dict(tables, base_dir=Path(sweep_file).parent, source=Path(sweep_file))
+    return tables, spec
+
+
 def run_part(name: str, sweep_file: Path, out: Path, override: Mapping[str, Any] | None,
              client: Any = None, progress: bool = True, preset: str = "small") -> Part:
     """Run one sweep (finished points are skipped) and collect its runs.
@@ -179,10 +190,8 @@ def run_part(name: str, sweep_file: Path, out: Path, override: Mapping[str, Any]
         RuntimeError: a point failed (its message is in ``OUT/<part>/failed.json``).
     """
     import openactive
-    from openactive.sweep import SweepSpec
 
-    tables = sweep_tables(sweep_file, override)
-    spec = SweepSpec.from_dict(tables, base_dir=Path(sweep_file).parent, source=Path(sweep_file))
+    tables, spec = sweep_spec(sweep_file, override)
     directory = out / name
     t0 = time.perf_counter()
     result = openactive.Sweep(spec, directory, scheduler=client, progress=progress).run()
@@ -207,11 +216,9 @@ def unfinished_points(name: str, sweep_file: Path, out: Path,
     """The points of one part that are not finished in ``OUT/<part>/`` (point -> its state,
     :meth:`openactive.Sweep.states`); nothing runs."""
     import openactive
-    from openactive.sweep import SweepSpec
 
-    tables = sweep_tables(sweep_file, override)
-    spec = SweepSpec.from_dict(tables, base_dir=Path(sweep_file).parent, source=Path(sweep_file))
-    states = openactive.Sweep(spec, out / name, progress=False).states()
+    states = openactive.Sweep(sweep_spec(sweep_file, override)[1], out / name,
+                              progress=False).states()
     return {p: st for p, st in states.items() if st != "finished"}
 
 
