@@ -38,6 +38,7 @@ from openactive.theory.linear_response import (
     _acoustic_eigenvalues,
     _check_arguments,
     _LinearResponse,
+    modal_noise,
     neighbour_vectors,
     stationary_covariance,
     transient_weights,
@@ -166,9 +167,9 @@ class DiskLinearResponse(_LinearResponse):
             raise ValueError(f"t = {t!r}: need t >= 0 (time since the lattice start)")
         q = self._q.reshape(-1, 2)[1:]  # q = 0 is the centre of mass, removed
         # tr Sigma(t) = sum_k (V^+ C V)_kk W_kk(t) / zeta^2: one eigen-decomposition for all t
-        evals, V = np.linalg.eigh(self.dynamical_matrix(q))
-        rate = evals / self.zeta
-        ct = np.real(np.einsum("mik,mij,mjk->mk", V.conj(), self._noise(q), V)) / self.zeta**2
+        rate, _, Ct = modal_noise(self.dynamical_matrix(q), self._noise(q), self.D_r,
+                                  self.zeta)
+        ct = np.real(np.diagonal(Ct, axis1=-2, axis2=-1))
         out = np.array([float((ct * transient_weights(rate, rate, self.D_r, x)).sum()) / self.N
                         for x in times])
         return out if np.ndim(t) else np.float64(out[0])

@@ -41,7 +41,7 @@ from openactive.crystal import (
 )
 
 __all__ = ["stationary_covariance", "transient_covariance", "transient_weights",
-           "neighbour_vectors"]
+           "modal_noise", "neighbour_vectors"]
 
 
 def stationary_covariance(D: np.ndarray, C: np.ndarray, nu: float, zeta: float = 1.0) -> np.ndarray:
@@ -62,6 +62,21 @@ def stationary_covariance(D: np.ndarray, C: np.ndarray, nu: float, zeta: float =
     Raises:
         ValueError: if a mode of D is not strictly stable.
     """
+    rate, V, Ct = modal_noise(D, C, nu, zeta)
+    gk, gl = rate[..., :, None], rate[..., None, :]
+    W = (1.0 / (gk + gl)) * (1.0 / (gk + nu) + 1.0 / (gl + nu))
+    return V @ (Ct * W) @ np.conj(np.swapaxes(V, -1, -2))
+
+
+def modal_noise(D: np.ndarray, C: np.ndarray, nu: float, zeta: float = 1.0
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Gamma, V, V^+ C V / zeta^2)``: the mode rates [1/time] and eigenvectors of
+    ``D = V diag(zeta Gamma) V^+`` and the noise in that basis, after checking the arguments
+    (what :func:`stationary_covariance` and :func:`transient_covariance` start from).
+
+    Raises:
+        ValueError: nu or zeta not > 0, or a mode of D not strictly stable.
+    """
     if not nu > 0 or not zeta > 0:
         raise ValueError(f"need nu > 0 and zeta > 0, got nu={nu!r}, zeta={zeta!r}")
     evals, V = np.linalg.eigh(D)
@@ -71,11 +86,7 @@ def stationary_covariance(D: np.ndarray, C: np.ndarray, nu: float, zeta: float =
             f"the dynamical matrix has a non-positive eigenvalue {bad:.3e}: the lattice is not "
             "stable (or q = 0 was included); linear response needs a rigid lattice"
         )
-    rate = evals / zeta
-    Ct = np.conj(np.swapaxes(V, -1, -2)) @ C @ V / zeta**2
-    gk, gl = rate[..., :, None], rate[..., None, :]
-    W = (1.0 / (gk + gl)) * (1.0 / (gk + nu) + 1.0 / (gl + nu))
-    return V @ (Ct * W) @ np.conj(np.swapaxes(V, -1, -2))
+    return evals / zeta, V, np.conj(np.swapaxes(V, -1, -2)) @ C @ V / zeta**2
 
 
 def _decay_integral(a: np.ndarray, t: float) -> np.ndarray:
@@ -114,16 +125,9 @@ def transient_covariance(D: np.ndarray, C: np.ndarray, nu: float, t: float,
     Returns:
         ``(..., n, n)`` complex numpy.ndarray ``<u(t) u(t)^+>`` [length^2].
     """
-    if not nu > 0 or not zeta > 0:
-        raise ValueError(f"need nu > 0 and zeta > 0, got nu={nu!r}, zeta={zeta!r}")
     if not t >= 0:
         raise ValueError(f"t = {t!r}: need t >= 0 (time since the lattice start)")
-    evals, V = np.linalg.eigh(D)
-    if np.any(evals <= 0):
-        raise ValueError(f"the dynamical matrix has a non-positive eigenvalue "
-                         f"{float(evals.min()):.3e}: linear response needs a rigid lattice")
-    rate = evals / zeta
-    Ct = np.conj(np.swapaxes(V, -1, -2)) @ C @ V / zeta**2
+    rate, V, Ct = modal_noise(D, C, nu, zeta)
     W = transient_weights(rate[..., :, None], rate[..., None, :], nu, t)
     return V @ (Ct * W) @ np.conj(np.swapaxes(V, -1, -2))
 
