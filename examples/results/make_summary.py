@@ -29,7 +29,10 @@ the runs and their analyses, one core each, summed over the parts used) and from
   u2_vs_N paper runs, the slowest relaxation time, the time <u^2>(t) takes from the lattice
   start to reach 99 % of its stationary value, the bias of the steady window's mean and the
   measured <u^2> over the window's prediction (linear response, no fit), and the affine
-  growth rate C^f measured, predicted stationary and predicted over the window; and
+  growth rate C^f measured, predicted stationary and predicted over the window;
+  ``abp_growth_rate`` (``examples/u2_vs_N/growth_rate.py``): ABP's growth of <u^2> per
+  log sqrt(N) between consecutive N, measured and predicted, the asymptotic C^f and eta of
+  the crystal, and C_q0's fitted exponent and tail at N = 65536, measured and predicted; and
   ``site_changes`` (pABP, jtVM, from ``order_vs_f``): the smallest f at which particles (cells)
   have moved on to another lattice site, and per f up to the melting interval's upper end the
   fraction that has, <u^2> from the sites and from the nearest site, and whether the latter
@@ -172,7 +175,8 @@ def beyond() -> dict:
     vertex models at N = 16384 (``examples/sq_tissue/sq_tissue.json``) and of pABP against
     its fit-free linear response at larger N and smaller f
     (``examples/sq_over_f2/small_q_exponent_cases.json``), and the finite-run bias of
-    <u^2>(N) (``examples/u2_vs_N/finite_time.json``), each with its source."""
+    <u^2>(N) (``examples/u2_vs_N/finite_time.json``) and ABP's growth rate against its
+    asymptote (``examples/u2_vs_N/growth_rate.json``), each with its source."""
     tissue = json.loads((EXAMPLES / "sq_tissue" / "sq_tissue.json").read_text())
     cases = json.loads((EXAMPLES / "sq_over_f2" / "small_q_exponent_cases.json").read_text())
     vertex = {}
@@ -207,8 +211,15 @@ def beyond() -> dict:
                                for k in ("measured", "stationary", "window")},
                 "source": "examples/u2_vs_N/finite_time.json"}
         for model, m in finite["models"].items()}
+    growth = json.loads((EXAMPLES / "u2_vs_N" / "growth_rate.json").read_text())
+    abp_growth_rate = {
+        "f": growth["f"], "asymptote": growth["asymptote"], "fits": growth["fits"],
+        "local_slopes": {k: growth["local_slopes"][k] for k in ("measured", "stationary")},
+        "c_q0": {k: {x: v[x] for x in ("eta", "tail")} for k, v in growth["c_q0"].items()
+                 if isinstance(v, dict)},
+        "source": "examples/u2_vs_N/growth_rate.json"}
     return {"vertex_sq_N16384": vertex, "pabp_sq_vs_linear_response": pabp,
-            "u2_finite_time": u2_finite_time,
+            "u2_finite_time": u2_finite_time, "abp_growth_rate": abp_growth_rate,
             "convention": "f in the study's convention (pABP applied f = f/2)"}
 
 

@@ -133,6 +133,7 @@ class DiskLinearResponse(_LinearResponse):
         self.prefactor = float(prefactor)
         self.D_r = 1.0 / (2.0 * tau) if D_r is None else float(D_r)
         self.k, self.zeta, self.D, self.D_prime = float(k), float(zeta), float(D), D_prime
+        self._modal_cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def dynamical_matrix(self, q: np.ndarray) -> np.ndarray:
         """:func:`disk_dynamical_matrix` of this crystal at ``(..., 2)`` q."""
@@ -162,17 +163,36 @@ class DiskLinearResponse(_LinearResponse):
         ``(1/N) sum_{q != 0} tr Sigma_q(t)`` with :func:`transient_covariance`. It tends to
         :attr:`u2` as t -> infinity; its slowest modes (rate ~ mu q_min^2 / zeta, q_min =
         2 pi / L) set how long a run of N particles must be before <u^2> is steady."""
-        times = np.atleast_1d(np.asarray(t, dtype=np.float64))
-        if not np.all(times >= 0):
-            raise ValueError(f"t = {t!r}: need t >= 0 (time since the lattice start)")
-        q = self._q.reshape(-1, 2)[1:]  # q = 0 is the centre of mass, removed
+        times = _times(t)
         # tr Sigma(t) = sum_k (V^+ C V)_kk W_kk(t) / zeta^2: one eigen-decomposition for all t
-        rate, _, Ct = modal_noise(self.dynamical_matrix(q), self._noise(q), self.D_r,
-                                  self.zeta)
+        rate, _, Ct = self._modal()
         ct = np.real(np.diagonal(Ct, axis1=-2, axis2=-1))
         out = np.array([float((ct * transient_weights(rate, rate, self.D_r, x)).sum()) / self.N
                         for x in times])
         return out if np.ndim(t) else np.float64(out[0])
+
+    def covariance_at(self, t: float | np.ndarray) -> np.ndarray:
+        """``(n_y, n_x, 2, 2)`` ``<u_q u_q^+> / N`` [length^2] after the lattice start, like
+        :attr:`covariance` (zero at q = 0); for several times, their mean (the steady window
+        of a run, to pass to :meth:`c_q0` as ``covariance``)."""
+        times = _times(t)
+        rate, V, Ct = self._modal()
+        Vh = np.conj(np.swapaxes(V, -1, -2))
+        acc = np.zeros_like(Ct)
+        for x in times:
+            acc += V @ (Ct * transient_weights(rate[:, :, None], rate[:, None, :], self.D_r,
+                                               x)) @ Vh
+        cov = np.zeros((self.N, 2, 2), dtype=np.complex128)
+        cov[1:] = acc / times.size
+        return cov.reshape(self._n_y, self._n_x, 2, 2)
+
+    def _modal(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:func:`modal_noise` of the modes q != 0 (index 0 of the grid is q = 0), cached."""
+        if self._modal_cache is None:
+            q = self._q.reshape(-1, 2)[1:]
+            self._modal_cache = modal_noise(self.dynamical_matrix(q), self._noise(q),
+                                            self.D_r, self.zeta)
+        return self._modal_cache
 
     def elastic_moduli(self, q: float = 1e-4) -> tuple[float, float]:
         """``(B, mu)`` [energy/length^2] from the acoustic eigenvalues at small |q| along x:
@@ -203,6 +223,15 @@ class DiskLinearResponse(_LinearResponse):
             f"D_r={self.D_r!r}, k={self.k!r}, zeta={self.zeta!r}, D={self.D!r}, "
             f"D_prime={self.D_prime!r})"
         )
+
+
+def _times(t: float | np.ndarray) -> np.ndarray:
+    """``t`` as a 1-D float array, every entry >= 0 (times since the lattice start)."""
+    times = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    if times.ndim != 1 or times.size == 0 or not np.all(times >= 0):
+        raise ValueError(f"t = {t!r}: need t >= 0 (times since the lattice start), a number "
+                         "or a 1-D array")
+    return times
 
 
 def disk_u2(n_x: int, n_y: int, f: float, tau: float, model: str = "pabp", phi: float = 1.0,

@@ -37,7 +37,6 @@ from openactive.crystal import (
     brillouin_zone_reduce,
     lattice_box,
     lattice_wavevectors,
-    mode_phases,
 )
 
 __all__ = ["stationary_covariance", "transient_covariance", "transient_weights",
@@ -247,7 +246,8 @@ class _LinearResponse:
         """``(2,)`` the default q0 = (0, 4 pi / (sqrt(3) a)), a first Bragg peak [1/length]."""
         return np.array([0.0, 4.0 * np.pi / (np.sqrt(3.0) * self._a)])
 
-    def c_q0(self, q0: np.ndarray | None = None, r_max: float | None = None):
+    def c_q0(self, q0: np.ndarray | None = None, r_max: float | None = None, *,
+             covariance: np.ndarray | None = None, counts: bool = False):
         """Translational correlation ``C_q0(r)`` (SPEC §4) in the Gaussian approximation.
 
         ``C_q0(r_ij) = exp(-<(q0 . (u_i - u_j))^2>/2)``,
@@ -258,32 +258,53 @@ class _LinearResponse:
             q0: ``(2,)`` Bragg vector [1/length]; default :attr:`bragg_vector` (any of the six
                 first ones gives the same shell averages).
             r_max: largest distance [length]; default half the smaller box side.
+            covariance: ``(n_y, n_x, 2, 2)`` mode covariance to use instead of the stationary
+                :attr:`covariance` (for example a run's steady window after the lattice
+                start, ``DiskLinearResponse.covariance_at``).
+            counts: also return the number of lattice separations in each shell (the weights
+                of a pair average over several shells).
 
         Returns:
-            ``(r, C)``: two 1-D numpy.ndarrays, distances [length] and C_q0.
+            ``(r, C)``: two 1-D numpy.ndarrays, distances [length] and C_q0; ``(r, C, n)``
+            with ``counts``.
         """
         q0 = self.bragg_vector if q0 is None else np.asarray(q0, dtype=np.float64)
         Lx, Ly = self.box
         r_max = 0.5 * min(Lx, Ly) if r_max is None else float(r_max)
-        w = np.real(np.einsum("i,...ij,j->...", q0, self.covariance, q0))  # (n_y, n_x)
-        theta1, theta2 = mode_phases(self._n_x, self._n_y)
+        cov = self.covariance if covariance is None else np.asarray(covariance)
+        if cov.shape != (self._n_y, self._n_x, 2, 2):
+            raise ValueError(f"covariance has shape {cov.shape}, need "
+                             f"{(self._n_y, self._n_x, 2, 2)} (n_y, n_x, 2, 2)")
+        w = np.real(np.einsum("i,...ij,j->...", q0, cov, q0))  # (n_y, n_x)
         # lattice separations r = i e_1 + j e_2 within r_max, grouped into shells
         vecs = neighbour_vectors(self._a, r_max + 1e-9)
         ij = np.rint(
             vecs
             @ np.linalg.inv(np.array([[self._a, 0.0], [self._a / 2, self._a * np.sqrt(3) / 2]]))
-        )
+        ).astype(np.int64)
         dist = np.round(np.hypot(vecs[:, 0], vecs[:, 1]), 9)
-        shells = np.unique(dist)
-        C = np.empty(shells.size)
-        for s, r in enumerate(shells):
-            members = ij[dist == r]
-            vals = []
-            for i, j in members:
-                var = 2.0 * np.mean(w * (1.0 - np.cos(i * theta1 + j * theta2)))
-                vals.append(np.exp(-var / 2.0))
-            C[s] = np.mean(vals)
-        return shells, C
+        shells, shell = np.unique(dist, return_inverse=True)
+        var = 2.0 * (w.mean() - self._mode_mean_cos(w, ij[:, 0], ij[:, 1]))
+        n = np.bincount(shell)
+        C = np.bincount(shell, weights=np.exp(-var / 2.0)) / n
+        return (shells, C, n) if counts else (shells, C)
+
+    def _mode_mean_cos(self, w: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """``(1/N) sum_q w(q) cos(q . (i e_1 + j e_2))`` for integer separations (i, j), all at
+        once by two inverse FFTs of the mode grid. With
+        :func:`~openactive.crystal.mode_phases`, ``q_nm . r =
+        2 pi m (i + j/2) / n_x + 2 pi n j / n_y``: a DFT at (j mod n_y, (i + floor(j/2)) mod
+        n_x), times ``e^{i pi m / n_x}`` on the grid when j is odd (the half-column shift of
+        odd rows)."""
+        m = np.arange(self._n_x)
+        odd = j % 2
+        out = np.empty(i.shape, dtype=np.float64)
+        for parity in (0, 1):
+            grid = w * np.exp(1j * np.pi * parity * m / self._n_x)[None, :]
+            mean = np.real(np.fft.ifft2(grid))  # (1/N) sum_{n,m} grid e^{+2 pi i (...)}
+            sel = odd == parity
+            out[sel] = mean[j[sel] % self._n_y, (i[sel] + j[sel] // 2) % self._n_x]
+        return out
 
 
 def _acoustic_eigenvalues(Dq: np.ndarray) -> tuple[float, float]:

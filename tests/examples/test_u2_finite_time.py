@@ -18,17 +18,8 @@ import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 sys.path.insert(0, str(EXAMPLES))
-
-
-def close(a, b, rel=1e-9):
-    """Nested JSON values equal, floats to ``rel``."""
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(close(a[k], b[k], rel) for k in a)
-    if isinstance(a, list):
-        return len(a) == len(b) and all(close(x, y, rel) for x, y in zip(a, b, strict=True))
-    if isinstance(a, float) or isinstance(b, float):
-        return math.isclose(a, b, rel_tol=rel, abs_tol=1e-15)
-    return a == b
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _json_close import close  # noqa: E402
 
 
 @pytest.fixture(scope="module")

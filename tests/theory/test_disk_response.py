@@ -113,11 +113,34 @@ def test_c_q0_matches_real_space_covariance():
     # real-space <(q0.u_i)(q0.u_j)> = (1/N) sum_q w_q e^{i q.(r_i - r_j)}
     G = np.real(np.exp(1j * (r0[:, None, :] - r0[None, :, :]) @ q.T) @ w) / 64
     d = np.linalg.norm(_min_image(r0[:, None, :] - r0[None, :, :], lr.box), axis=-1)
-    for shell, c in zip(r[:3], C[:3], strict=True):
+    inner = r < 0.5 * min(lr.box) - 1e-9  # at exactly L/2, +-r are one min-image pair
+    assert inner.sum() == r.size - 1 > 3
+    n = lr.c_q0(counts=True)[2]
+    for shell, c, k in zip(r[inner], C[inner], n[inner], strict=True):  # below half the box
         pairs = np.isclose(d, shell)
+        assert pairs.sum() == 64 * k  # each particle has k partners at that distance
         var = 2 * G[0, 0] - 2 * G[pairs]
         assert c == pytest.approx(np.mean(np.exp(-var / 2)), rel=1e-10)
     assert np.all(np.diff(C) < 1e-12) or C[-1] < C[0]
+
+
+@pytest.mark.parametrize("n_x, n_y", [(12, 8), (9, 14)])
+def test_c_q0_of_the_fft_matches_the_direct_mode_sum(n_x, n_y):
+    """c_q0 sums the modes by FFT (odd rows with their half-column phase): against the direct
+    sum (2/N) sum_q w(q) (1 - cos(i theta_1 + j theta_2)) per lattice separation, averaged
+    per shell, on boxes not square, with n_x odd too, and a Bragg vector not on an axis."""
+    lr = theory.DiskLinearResponse(n_x, n_y, 0.03, 25.0, "pabp")
+    q0 = 4 * np.pi / (np.sqrt(3) * lr.a) * np.array([np.cos(np.pi / 6), np.sin(np.pi / 6)])
+    r, C = lr.c_q0(q0)
+    w = np.real(np.einsum("i,...ij,j->...", q0, lr.covariance, q0))
+    t1, t2 = crystal.mode_phases(n_x, n_y)
+    vecs = theory.neighbour_vectors(lr.a, 0.5 * min(lr.box) + 1e-9)
+    basis = np.array([[lr.a, 0.0], [lr.a / 2, lr.a * np.sqrt(3) / 2]])
+    ij = np.rint(vecs @ np.linalg.inv(basis))
+    dist = np.round(np.hypot(vecs[:, 0], vecs[:, 1]), 9)
+    for shell, c in zip(r, C, strict=True):
+        vals = [np.exp(-np.mean(w * (1 - np.cos(i * t1 + j * t2)))) for i, j in ij[dist == shell]]
+        assert c == pytest.approx(np.mean(vals), rel=1e-12)
 
 
 def test_disk_arguments_are_checked():

@@ -98,6 +98,19 @@ def test_disk_u2_at_rises_to_the_stationary_value():
     assert lr.slowest_relaxation_time() == pytest.approx(1 / min(rates), rel=1e-12)
     with pytest.raises(ValueError, match="t >= 0"):
         lr.u2_at([1.0, -2.0])
+    # covariance_at: the same modes' covariance (its trace gives u2_at), a window's mean for
+    # several times, the stationary covariance at large t; c_q0 takes it in
+    cov = lr.covariance_at(3.0)
+    assert np.real(np.trace(cov, axis1=-2, axis2=-1)).mean() == pytest.approx(lr.u2_at(3.0),
+                                                                              rel=1e-12)
+    two = lr.covariance_at([3.0, 20.0])
+    assert np.allclose(two, 0.5 * (cov + lr.covariance_at(20.0)), rtol=1e-12, atol=0)
+    assert np.allclose(lr.covariance_at(1e5), lr.covariance, rtol=1e-10, atol=1e-18)
+    r, C, n = lr.c_q0(covariance=lr.covariance_at(1e5), counts=True)
+    assert np.allclose(C, lr.c_q0()[1], rtol=1e-10) and n.sum() > 0 and n.dtype.kind == "i"
+    assert np.all(lr.c_q0(covariance=cov)[1] > C)  # less displaced early: more order
+    with pytest.raises(ValueError, match="shape"):
+        lr.c_q0(covariance=cov[0])
 
 
 def test_linear_response_machinery_reproduces_the_harmonic_lattice():

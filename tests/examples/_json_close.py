@@ -1,0 +1,17 @@
+"""Comparison of the JSON that an example script writes with the committed one."""
+
+from __future__ import annotations
+
+import math
+
+
+def close(a, b, rel: float = 1e-9) -> bool:
+    """Nested JSON values equal, floats to ``rel`` (eigen-solvers differ in the last digits
+    between machines)."""
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(close(a[k], b[k], rel) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(close(x, y, rel) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) or isinstance(b, float):
+        return math.isclose(a, b, rel_tol=rel, abs_tol=1e-15)
+    return a == b
