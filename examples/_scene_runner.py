@@ -691,6 +691,23 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
     return summary
 
 
+def results_arguments(script: str, doc: str, stem: str, default: Path,
+                      argv: Sequence[str] | None = None) -> argparse.Namespace:
+    """The command line of a theory-only script that writes ``<stem>.json`` and
+    ``<stem>.png``: ``--results DIR`` (default ``default``, the script's directory)."""
+    parser = argparse.ArgumentParser(prog=f"python {script}", description=doc.split("\n\n")[0])
+    parser.add_argument("--results", type=Path, default=default,
+                        help=f"where {stem}.json and {stem}.png go (default: here)")
+    args = parser.parse_args(argv)
+    args.results.mkdir(parents=True, exist_ok=True)
+    return args
+
+
+def write_json(path: Path, result: Mapping[str, Any]) -> None:
+    """``result`` as sorted, indented JSON (:func:`jsonable`), newline-terminated."""
+    Path(path).write_text(json.dumps(jsonable(dict(result)), indent=1, sort_keys=True) + "\n")
+
+
 def save_figure(fig: Any, out: Path, name: str, dpi: int = 110) -> list[Path]:
     """Lay out ``fig``, write it to ``out/name`` (PNG), close it; returns ``[path]`` (what a
     scene's ``draw`` returns)."""

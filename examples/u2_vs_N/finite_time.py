@@ -25,7 +25,6 @@ Writes ``finite_time.json`` and ``finite_time.png`` (here, or in ``--results``).
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import json
 import sys
@@ -144,20 +143,15 @@ def figure(result: dict, curves: dict, out: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(prog="python examples/u2_vs_N/finite_time.py",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--results", type=Path, default=HERE,
-                        help="where finite_time.json and finite_time.png go (default: here)")
-    args = parser.parse_args(argv)
+    args = sr.results_arguments("examples/u2_vs_N/finite_time.py", __doc__, "finite_time",
+                                HERE, argv)
     measured = json.loads((sr.RESULTS_RUNS / "u2_vs_N.json").read_text())
     result: dict = {"source": "examples/results/runs/u2_vs_N.json", "reached": REACHED,
                     "models": {}}
     curves = {}
     for model in MODELS:
         result["models"][model], curves[model] = model_case(model, measured["models"][model])
-    args.results.mkdir(parents=True, exist_ok=True)
-    (args.results / "finite_time.json").write_text(
-        json.dumps(sr.jsonable(result), indent=1, sort_keys=True) + "\n")
+    sr.write_json(args.results / "finite_time.json", result)
     figure(result, curves, args.results)
     for model in MODELS:
         for p in result["models"][model]["points"]:

@@ -25,7 +25,6 @@ Writes ``growth_rate.json`` and ``growth_rate.png`` (here, or in ``--results``),
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -70,7 +69,7 @@ def c_q0_reduced(lr: theory.DiskLinearResponse, covariance: np.ndarray | None,
             "tail": float(np.sum(C[tail] * n[tail]) / np.sum(n[tail])), "r": r, "C": C}
 
 
-def analyse(results: Path) -> tuple[dict, dict]:
+def analyse() -> tuple[dict, dict]:
     """The JSON (numbers) and the curves of the figure."""
     measured = json.loads((sr.RESULTS_RUNS / "u2_vs_N.json").read_text())["models"]["abp"]
     cq0 = json.loads((sr.RESULTS_RUNS / "cq0_r.json").read_text())["models"]["abp"]
@@ -166,15 +165,10 @@ def figure(result: dict, curves: dict, out: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(prog="python examples/u2_vs_N/growth_rate.py",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--results", type=Path, default=HERE,
-                        help="where growth_rate.json and growth_rate.png go (default: here)")
-    args = parser.parse_args(argv)
-    result, curves = analyse(args.results)
-    args.results.mkdir(parents=True, exist_ok=True)
-    (args.results / "growth_rate.json").write_text(
-        json.dumps(sr.jsonable(result), indent=1, sort_keys=True) + "\n")
+    args = sr.results_arguments("examples/u2_vs_N/growth_rate.py", __doc__, "growth_rate",
+                                HERE, argv)
+    result, curves = analyse()
+    sr.write_json(args.results / "growth_rate.json", result)
     figure(result, curves, args.results)
     for name in ("measured", "stationary", "window"):
         print(f"{name:10s} local slopes: " + ", ".join(

@@ -1,8 +1,20 @@
-"""Comparison of the JSON that an example script writes with the committed one."""
+"""Running a theory-only example script into a temporary directory, and comparing the JSON
+it writes with the committed one."""
 
 from __future__ import annotations
 
+import importlib
+import json
 import math
+from pathlib import Path
+
+
+def run_script(module: str, out: Path, stem: str) -> dict:
+    """``<module>.main(["--results", out])``; checks that ``<stem>.png`` was drawn and returns
+    ``<stem>.json``."""
+    importlib.import_module(module).main(["--results", str(out)])
+    assert (out / f"{stem}.png").stat().st_size > 10_000  # a drawn PNG
+    return json.loads((out / f"{stem}.json").read_text())
 
 
 def close(a, b, rel: float = 1e-9) -> bool:

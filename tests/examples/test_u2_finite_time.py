@@ -7,7 +7,6 @@ the stationary value, t_99, and the measured values of the committed u2_vs_N sum
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 import sys
@@ -19,16 +18,12 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 sys.path.insert(0, str(EXAMPLES))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _json_close import close  # noqa: E402
+from _json_close import close, run_script  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
-    script = importlib.import_module("u2_vs_N.finite_time")
-    out = tmp_path_factory.mktemp("finite_time")
-    script.main(["--results", str(out)])
-    assert (out / "finite_time.png").stat().st_size > 10_000
-    return json.loads((out / "finite_time.json").read_text())
+    return run_script("u2_vs_N.finite_time", tmp_path_factory.mktemp("finite_time"), "finite_time")
 
 
 def test_committed_json_is_what_the_script_writes(written):

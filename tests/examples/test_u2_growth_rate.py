@@ -7,7 +7,6 @@ summary by hand, that the linear response's own local slope reaches the continuu
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 import sys
@@ -19,16 +18,12 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 sys.path.insert(0, str(EXAMPLES))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _json_close import close  # noqa: E402
+from _json_close import close, run_script  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
-    script = importlib.import_module("u2_vs_N.growth_rate")
-    out = tmp_path_factory.mktemp("growth_rate")
-    script.main(["--results", str(out)])
-    assert (out / "growth_rate.png").stat().st_size > 10_000
-    return json.loads((out / "growth_rate.json").read_text())
+    return run_script("u2_vs_N.growth_rate", tmp_path_factory.mktemp("growth_rate"), "growth_rate")
 
 
 def test_committed_json_is_what_the_script_writes(written):
