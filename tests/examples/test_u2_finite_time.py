@@ -28,7 +28,8 @@ def written(tmp_path_factory):
 
 def test_committed_json_is_what_the_script_writes(written):
     committed = json.loads((EXAMPLES / "u2_vs_N" / "finite_time.json").read_text())
-    assert close(written, committed)
+    # u2_vs_N (or cq0_r) published again: run python examples/u2_vs_N/finite_time.py
+    assert close(written, committed), "stale: python examples/u2_vs_N/finite_time.py"
 
 
 @pytest.mark.parametrize("model, f, prefactor", [("abp", 0.05, 1.0), ("pabp", 0.1, 0.5)])

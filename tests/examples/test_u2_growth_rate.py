@@ -28,7 +28,8 @@ def written(tmp_path_factory):
 
 def test_committed_json_is_what_the_script_writes(written):
     committed = json.loads((EXAMPLES / "u2_vs_N" / "growth_rate.json").read_text())
-    assert close(written, committed)
+    # u2_vs_N (or cq0_r) published again: run python examples/u2_vs_N/growth_rate.py
+    assert close(written, committed), "stale: python examples/u2_vs_N/growth_rate.py"
 
 
 def test_local_slopes_and_the_asymptote(written):
