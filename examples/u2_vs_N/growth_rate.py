@@ -74,8 +74,8 @@ def analyse() -> tuple[dict, dict]:
     measured = json.loads((sr.RESULTS_RUNS / "u2_vs_N.json").read_text())["models"]["abp"]
     cq0 = json.loads((sr.RESULTS_RUNS / "cq0_r.json").read_text())["models"]["abp"]
     window = json.loads((HERE / "finite_time.json").read_text())["models"]["abp"]
-    scene = sr.sweep_tables(HERE / "abp_paper.toml")["scene"]
-    sides = sr.sweep_tables(HERE / "abp_paper.toml")["zip"]["n_x"]
+    tables = sr.sweep_tables(HERE / "abp_paper.toml")
+    scene, sides = tables["scene"], tables["zip"]["n_x"]
     N = [int(p["N"]) for p in measured["points"]]
     q0_sq = measured["fit"]["q0_sq"]
 

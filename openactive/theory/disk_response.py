@@ -154,8 +154,7 @@ class DiskLinearResponse(_LinearResponse):
     def slowest_relaxation_time(self) -> float:
         """``zeta / min_{q != 0} eigenvalue of D(q)`` [time]: the relaxation time of the
         slowest displacement mode (a transverse mode at q_min = 2 pi / L; it grows as L^2)."""
-        q = self._q.reshape(-1, 2)[1:]
-        return float(self.zeta / np.linalg.eigvalsh(self.dynamical_matrix(q)).min())
+        return float(1.0 / self._modal()[0].min())
 
     def u2_at(self, t: float | np.ndarray) -> np.ndarray:
         """``<u^2>(t)`` [length^2] of a crystal started on its lattice sites (u = 0) with its
