@@ -17,7 +17,7 @@ from typing import Any
 from openactive import checks
 from openactive.errors import SceneError
 
-PLATFORMS = ("CPU", "Reference", "CUDA", "OpenCL")
+PLATFORMS = ("CPU", "Reference", "CUDA", "OpenCL", "HIP")
 PRECISIONS = ("single", "mixed", "double")
 INTEGRATORS = ("euler", "heun")
 INITIAL_STATES = ("lattice", "disordered")
@@ -169,7 +169,7 @@ _DISK = (
     _D_R, _INTEGRATOR,
     _p("platform", "choice", "CPU", "OpenMM platform", choices=PLATFORMS, fold_case=True),
     _p("precision", "choice", None, "unset = the platform's default; `single`, `mixed`, "
-       "`double` on CUDA/OpenCL", choices=PRECISIONS),
+       "`double` on CUDA/OpenCL/HIP", choices=PRECISIONS),
     _p("route", "choice", "auto", "`numba` (float64 Numba kernels alone, no OpenMM; default "
        "on CPU), `fused` (float64 Numba pass behind OpenMM's PythonForce; default on "
        "Reference) or `kernel` (OpenMM's own kernels; default on GPUs)",

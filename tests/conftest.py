@@ -24,7 +24,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(skip)
 
 
-@pytest.fixture(params=["Reference", "CPU", "CUDA", "OpenCL"])
+@pytest.fixture(params=["Reference", "CPU", "CUDA", "OpenCL", "HIP"])
 def platform(request: pytest.FixtureRequest) -> str:
     """Every OpenMM platform present on this machine (GPU ones skip cleanly)."""
     if request.param not in AVAILABLE:

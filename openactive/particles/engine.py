@@ -26,7 +26,7 @@ from openactive.particles.system import build, disk_model
 from openactive.scene import Scene
 from openactive.units import strip
 
-KERNEL_PLATFORMS = ("CUDA", "OpenCL")
+KERNEL_PLATFORMS = ("CUDA", "OpenCL", "HIP")
 
 
 def choose_route(scene: Scene) -> str:
@@ -38,6 +38,39 @@ def choose_route(scene: Scene) -> str:
     if scene.platform in KERNEL_PLATFORMS:
         return "kernel"
     return "numba" if scene.platform == "CPU" and scene.precision is None else "fused"
+
+
+#: how to get each GPU platform (README "GPUs"): OpenMM's wheel ships OpenCL's plugin, which
+#: needs only an OpenCL driver; CUDA and HIP come as OpenMM's own plugin wheels.
+PLATFORM_HINTS = {
+    "CUDA": " (pip install 'openactive[cuda]', an NVIDIA driver and CUDA 12)",
+    "HIP": " (pip install 'openactive[hip]', an AMD GPU with ROCm 6)",
+    "OpenCL": (" (OpenMM's OpenCL plugin needs an OpenCL driver: the GPU vendor's, or on any "
+               "CPU apt-get install ocl-icd-libopencl1 pocl-opencl-icd)"),
+}
+
+#: properties asked of every OpenMM platform that lists them (``Platform.getPropertyNames()``):
+#: fixed-point force accumulation makes the kernel route bit-reproducible run to run (CPU, CUDA
+#: and HIP offer it; OpenCL does not, and sums forces in a thread-dependent order there).
+WANTED_PROPERTIES = {"DeterministicForces": "true"}
+
+
+def platform_properties(platform: openmm.Platform, precision: str | None) -> dict[str, str]:
+    """The Context properties a disk engine sets on ``platform``: only names the platform
+    lists, so the same scene opens on Reference, CPU, CUDA, OpenCL and HIP alike.
+
+    ``Threads`` (CPU) follows :func:`openactive.threads.current`; ``precision`` (``single``,
+    ``mixed``, ``double``, or None for the platform's default) is set where the platform has a
+    ``Precision`` property (CUDA, OpenCL, HIP); the Scene has already refused a precision that
+    CPU (always mixed) or Reference (always double) cannot give.
+    """
+    names = set(platform.getPropertyNames())
+    properties = {key: value for key, value in WANTED_PROPERTIES.items() if key in names}
+    if "Threads" in names:
+        properties["Threads"] = str(threads.current())
+    if precision is not None and "Precision" in names:
+        properties["Precision"] = precision
+    return properties
 
 
 class ParticleEngine(DiskEngineBase):
@@ -103,18 +136,10 @@ class ParticleEngine(DiskEngineBase):
         except openmm.OpenMMException:
             have = [openmm.Platform.getPlatform(i).getName()
                     for i in range(openmm.Platform.getNumPlatforms())]
-            hint = " (pip install 'openactive[cuda]')" if name == "CUDA" else ""
+            hint = PLATFORM_HINTS.get(name, "")
             raise SimulationError(f"OpenMM platform {name!r} is not available here{hint}; "
                                   f"available: {', '.join(have)}") from None
-        properties = {}
-        if name == "CPU":
-            properties["Threads"] = str(threads.current())
-        if name != "Reference":
-            # fixed-point force accumulation: the kernel route is then bit-reproducible run to
-            # run (the fused route is float64 and deterministic anyway)
-            properties["DeterministicForces"] = "true"
-        if name in KERNEL_PLATFORMS and self.scene.precision is not None:
-            properties["Precision"] = self.scene.precision
+        properties = platform_properties(platform, self.scene.precision)
         return openmm.Context(self.system, self.integrator, platform, properties)
 
     # ---------------------------------------------------------------------------- protocol
