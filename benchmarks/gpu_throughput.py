@@ -1,6 +1,6 @@
-"""The Python half of ``benchmarks/gpu_check.sh`` (issues 10 §5 and 13 §6): on one OpenMM
-platform (CUDA on a GPU machine; ``--platform CPU --quick`` is the dry run that the test suite
-and a CPU-only session can execute),
+"""The Python half of ``benchmarks/gpu_check.sh``: on one OpenMM platform (CUDA on a GPU machine;
+OpenCL on any OpenCL device, a GPU or PoCL on the CPU; ``--platform CPU --quick`` is the dry run
+that a CPU-only machine can execute),
 
 1. **precision checks** of the kernel route in each precision (single, mixed, double): the
    interaction and active forces of a shaken 10 x 10 crystal against the direct O(N^2) pair sum
@@ -16,8 +16,11 @@ and a CPU-only session can execute),
 
 Writes ``OUT/gpu_check.md`` and ``OUT/gpu_check.json``; ``--record OUT/gpu_check.json`` copies
 the table into the ``gpu`` section of ``benchmarks/RESULTS.md`` (run that here, afterwards).
+``--checks-only`` runs 1 and 2 and exits non-zero if one fails: CI runs it on OpenCL (PoCL)
+with ``--quick``.
 
     python benchmarks/gpu_throughput.py --platform CUDA --out "$OUT"
+    python benchmarks/gpu_throughput.py --platform OpenCL --quick --checks-only --out /tmp/ocl
     python benchmarks/gpu_throughput.py --platform CPU --quick --out /tmp/gpu-dry
 """
 
@@ -185,8 +188,7 @@ def throughput(platform: str, sizes: tuple, precisions: tuple, min_time: float,
 
 
 def markdown(data: dict) -> str:
-    lines = [f"## GPU check (`benchmarks/gpu_check.sh`, issues 10 §5 and 13 §6): "
-             f"{data['platform']}", "",
+    lines = [f"## GPU check (`benchmarks/gpu_check.sh`): {data['platform']}", "",
              f"{data['machine']}; device: {data.get('device', '?')}; openactive kernel route; "
              f"OpenMM {openmm.__version__}; {data['wall_s']:.0f} s"
              + (" (dry run: --quick sizes, not results)" if data["quick"] else "") + ".", "",
@@ -216,10 +218,9 @@ def markdown(data: dict) -> str:
                      + " | " + " | ".join(
                          f"{rt[o] / rt['OpenMM BrownianIntegrator']:.2f} | "
                          f"{rt[o] / rt['CPU numba']:.1f}" for o in ours) + " |")
-    lines += ["", "Targets (issue 13 §6): pABP at N = 262144 >= 30x LAMMPS on 2 CPU cores "
-              "(LAMMPS ABP measured at 2.8e7 particle-steps/s on 2 free cores at N = 16384 "
-              "and 65536, benchmarks/RESULTS.md, so >= 8.4e8; the issue's 9.0e6 was taken "
-              "on a loaded machine) and >= 0.5x OpenMM's own BrownianIntegrator on the GPU."]
+    lines += ["", "Targets: pABP at N = 262144 and 1048576 >= 0.5x OpenMM's own "
+              "BrownianIntegrator on the same GPU and >= 3e8 particle-steps/s (where "
+              "HOOMD-blue's published 2D-comparable pair benchmarks on one A100 lie)."]
     return "\n".join(lines)
 
 
@@ -230,22 +231,31 @@ def main() -> None:
     p.add_argument("--out", default="gpu-check-out")
     p.add_argument("--device", default="", help="a line naming the device (nvidia-smi)")
     p.add_argument("--record", help="write this gpu_check.json into RESULTS.md and exit")
+    p.add_argument("--checks-only", action="store_true",
+                   help="only the force, step and <u^2> checks (no throughput); exit 1 if one "
+                        "fails")
     args = p.parse_args()
     if args.record:
         data = json.loads(Path(args.record).read_text())
         write_section("gpu", markdown(data))
         return
     if not available(args.platform):
-        sys.exit(f"OpenMM platform {args.platform} is not available; install the cuda extra")
+        sys.exit(f"OpenMM platform {args.platform} is not available here (README, GPUs: the "
+                 "cuda or hip extra, or an OpenCL driver)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    gpu = args.platform in ("CUDA", "OpenCL")
+    gpu = args.platform in ("CUDA", "OpenCL", "HIP")
     precisions = PRECISIONS if gpu else (None,)
     data = {"platform": args.platform, "quick": args.quick, "machine": machine(),
             "device": args.device}
     data["checks"] = precision_checks(args.platform, precisions)
     data["u2"] = u2_check(args.platform, "mixed" if gpu else None, args.quick)
+    failed = [r for r in data["checks"] if not r["ok"]] + ([] if data["u2"]["ok"] else ["u2"])
+    if args.checks_only:
+        print(f"kernel-route checks on {args.platform}: {len(data['checks']) + 1 - len(failed)} "
+              f"passed, {len(failed)} failed ({time.perf_counter() - t0:.0f} s)")
+        sys.exit(1 if failed else 0)
     sizes = (1024, 4096) if args.quick else SIZES
     data["throughput"] = throughput(args.platform, sizes,
                                     ("single", "mixed") if gpu else (None,),
@@ -254,7 +264,6 @@ def main() -> None:
     (out / "gpu_check.json").write_text(json.dumps(data, indent=1))
     (out / "gpu_check.md").write_text(markdown(data) + "\n")
     print(markdown(data))
-    failed = [r for r in data["checks"] if not r["ok"]] + ([] if data["u2"]["ok"] else ["u2"])
     sys.exit(1 if failed else 0)
 
 

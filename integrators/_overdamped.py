@@ -93,24 +93,28 @@ class OverdampedActiveIntegrator(openmm.CustomIntegrator):
         self.addComputePerDof("x", f"x0 + 0.5*dt*mobility*(g + {F0}) + mz*(x - x0)")
 
     def _build_kernel(self) -> None:
-        """Angles in the per-DOF variable ``theta``; z = 0 between force evaluations."""
+        """Angles in the per-DOF variable ``theta``; z = 0 between steps. Each force stage is
+        the subclass's :meth:`_emit_kernel` (the group-0 force into a per-DOF variable, plus an
+        expression for the rest of G); the position update that follows also resets z
+        (``x*mxy``), so a stage that shifts z costs no kernel of its own to undo it."""
         self.addPerDofVariable("theta", 0.0)
         self.addPerDofVariable("mxy", 1.0)  # (1, 1, 0): set by set_masks()
         self.addPerDofVariable("g", 0.0)
         self._declare()
         if self.scheme == "euler":
-            self._emit_kernel("g")
-            self.addComputePerDof("x", "x + dt*mobility*g")
+            extra = self._emit_kernel("g")
+            self.addComputePerDof("x", f"x*mxy + dt*mobility*(g + {extra})")
             self.addComputePerDof("theta", f"theta + {KICK}")
         else:
             self.addPerDofVariable("x0", 0.0)
             self.addPerDofVariable("g2", 0.0)
             self.addComputePerDof("x0", "x")
-            self._emit_kernel("g")
+            extra = self._emit_kernel("g")
+            self.addComputePerDof("g", f"g + {extra}")  # the second stage overwrites its inputs
             self.addComputePerDof("theta", f"theta + {KICK}")
             self.addComputePerDof("x", "x0 + dt*mobility*g")
-            self._emit_kernel("g2")
-            self.addComputePerDof("x", "x0 + 0.5*dt*mobility*(g + g2)")
+            extra = self._emit_kernel("g2")
+            self.addComputePerDof("x", f"x0 + 0.5*dt*mobility*(g + (g2 + {extra}))")
 
     def set_masks(self, n: int) -> None:
         """Fill the constant mask variables for ``n`` particles (call once per Context)."""
@@ -122,7 +126,9 @@ class OverdampedActiveIntegrator(openmm.CustomIntegrator):
     def _declare(self) -> None:
         """Add the variables the kernel-route force program needs."""
 
-    def _emit_kernel(self, target: str) -> None:
-        """Add computations that store the in-plane force G = F + lambda at the current
-        positions (z = 0) and angles into per-DOF ``target``, leaving z = 0."""
+    def _emit_kernel(self, target: str) -> str:
+        """Add computations that store the force of group 0 at the current positions (z = 0)
+        in per-DOF ``target`` and return an expression (of per-DOF variables, evaluated in the
+        update that follows) for the rest of the in-plane force G = F + lambda. The
+        computations may leave z shifted; the update resets it."""
         raise NotImplementedError

@@ -33,8 +33,7 @@ class ActiveBrownianIntegrator(OverdampedActiveIntegrator):
     def _declare(self) -> None:
         self.addGlobalVariable("f_self", self.f)
 
-    def _emit_kernel(self, target: str) -> None:
-        # OpenMM does not see force variables inside vector functions: copy f0 first
-        self.addComputePerDof(target, f"f{INTERACTION_GROUP}*mxy")
-        self.addComputePerDof(
-            target, f"{target} + f_self*vector(cos(_z(theta)), sin(_z(theta)), 0)")
+    def _emit_kernel(self, target: str) -> str:
+        # at z = 0 the repulsion has no z-component: group 0 is G without the drive
+        self.addComputePerDof(target, f"f{INTERACTION_GROUP}")
+        return "f_self*vector(cos(_z(theta)), sin(_z(theta)), 0)"

@@ -46,17 +46,18 @@ class PairActiveBrownianIntegrator(OverdampedActiveIntegrator):
         if self.route == "kernel":
             self.addGlobalVariable("eps_shift", self.eps)
             self.addGlobalVariable("c_shift", self.offset)
-            self.addPerDofVariable("fz", 0.0)
+            self.addPerDofVariable("fx", 0.0)
+            self.addPerDofVariable("fy", 0.0)
 
-    def _emit_kernel(self, target: str) -> None:
-        # the z-force of group 1 is one Cartesian component of lambda; OpenMM needs it in a
-        # per-DOF variable before a vector function can move it to the x or y slot
+    def _emit_kernel(self, target: str) -> str:
+        # three force evaluations: the repulsion at z = 0 (it has no z-component there), then
+        # group 1's z-force at z = eps (c + cos theta), then at z = eps (c + sin theta): the x
+        # and y components of lambda. OpenMM reads force variables only outside vector
+        # functions, so each z-force goes through a per-DOF variable first.
         a = f"f{ACTIVE_GROUP}"
-        self.addComputePerDof(target, f"f{INTERACTION_GROUP}*mxy")
+        self.addComputePerDof(target, f"f{INTERACTION_GROUP}")
         self.addComputePerDof("x", "x + eps_shift*(c_shift + cos(theta))*mz")
-        self.addComputePerDof("fz", a)
-        self.addComputePerDof(target, f"{target} + vector(_z(fz), 0, 0)")
+        self.addComputePerDof("fx", a)
         self.addComputePerDof("x", "x*mxy + eps_shift*(c_shift + sin(theta))*mz")
-        self.addComputePerDof("fz", a)
-        self.addComputePerDof(target, f"{target} + vector(0, _z(fz), 0)")
-        self.addComputePerDof("x", "x*mxy")
+        self.addComputePerDof("fy", a)
+        return "vector(_z(fx), _z(fy), 0)"

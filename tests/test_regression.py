@@ -1,4 +1,4 @@
-"""Behaviour frozen before the issue-11 redesign: every model's fixed-seed run and its analysis
+"""Behaviour frozen: every model's fixed-seed run and its analysis
 reproduce ``tests/data/regression`` (see its README for what is compared and how exactly)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Regenerate the frozen regression data (issue 11: "freeze behaviour first").
+"""Regenerate the frozen regression data (behaviour frozen before a redesign, then kept).
 
 Runs one small fixed-seed scene of every model and route through ``Simulation`` into a temporary
 run directory, then ``analyze`` on it, and stores the frames and the analysis results in
