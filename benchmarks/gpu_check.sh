@@ -95,9 +95,9 @@ fi
 DEVICE=$(command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name --format=csv,noheader \
   | head -1 || echo "$PLATFORM platform")
 if [[ $PLATFORM == OpenCL ]]; then
-  DEVICE=$("$PY" -c "import openmm as mm; c = mm.Context(mm.System(), mm.VerletIntegrator(1.0), \
-mm.Platform.getPlatformByName('OpenCL')); print('OpenCL:', \
-c.getPlatform().getPropertyValue(c, 'DeviceName'))" 2>/dev/null | tail -1)
+  DEVICE=$("$PY" -c "import openmm as mm; s = mm.System(); s.addParticle(1.0); \
+c = mm.Context(s, mm.VerletIntegrator(1.0), mm.Platform.getPlatformByName('OpenCL')); \
+print('OpenCL:', c.getPlatform().getPropertyValue(c, 'DeviceName'))" 2>/dev/null | tail -1)
 fi
 
 echo "== kernel-route platform tests on $PLATFORM (pytest -k '$PYTEST_K')"

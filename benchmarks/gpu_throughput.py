@@ -237,7 +237,9 @@ def main() -> None:
     args = p.parse_args()
     if args.record:
         data = json.loads(Path(args.record).read_text())
-        write_section("gpu", markdown(data))
+        # a GPU's table is the "gpu" section; OpenCL (a GPU or PoCL on the CPU) has its own
+        name = "gpu" if data["platform"] in ("CUDA", "HIP") else f"gpu-{data['platform'].lower()}"
+        write_section(name, markdown(data))
         return
     if not available(args.platform):
         sys.exit(f"OpenMM platform {args.platform} is not available here (README, GPUs: the "
