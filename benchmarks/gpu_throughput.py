@@ -148,11 +148,6 @@ def _rate(step, n: int, min_time: float, repeats: int) -> list[float]:
     return out
 
 
-def _stepper(sim):
-    engine = sim.engine
-    return engine.step if hasattr(engine, "step") else engine.run
-
-
 def throughput(platform: str, sizes: tuple, precisions: tuple, min_time: float,
                repeats: int) -> list[dict]:
     rows = []
@@ -168,9 +163,9 @@ def throughput(platform: str, sizes: tuple, precisions: tuple, min_time: float,
                     for p in precisions}
             base_ctx, base = baseline_context(next(iter(sims.values())), 0, platform) \
                 if platform != "CPU" else baseline_context(cpu, 2, "CPU")
-            steppers = {f"ours {p or 'default'}": _stepper(s) for p, s in sims.items()}
+            steppers = {f"ours {p or 'default'}": s.engine.run for p, s in sims.items()}
             steppers["OpenMM BrownianIntegrator"] = base.step
-            steppers["CPU numba"] = _stepper(cpu)
+            steppers["CPU numba"] = cpu.engine.run
             for step in steppers.values():  # warm up (JIT, kernels, neighbour lists)
                 step(2)
             samples = {name: [] for name in steppers}

@@ -38,8 +38,8 @@ from _results import machine, write_section  # noqa: E402
 from particles import baseline_context  # noqa: E402
 
 import openactive  # noqa: E402
-from openactive.particles.engine import platform_properties  # noqa: E402
-from openactive.particles.system import LZ  # noqa: E402
+from openactive.particles.openmm.engine import platform_properties  # noqa: E402
+from openactive.particles.openmm.system import LZ  # noqa: E402
 
 #: per-DOF computations of one Euler step of each kernel-route program (integrators/)
 COMPUTATIONS = {"abp": 3, "pabp": 7}

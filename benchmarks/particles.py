@@ -32,8 +32,8 @@ import lammps_abp  # noqa: E402
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
-from openactive.particles import forces  # noqa: E402
-from openactive.particles.system import LZ  # noqa: E402
+from openactive.particles.openmm import forces  # noqa: E402
+from openactive.particles.openmm.system import LZ  # noqa: E402
 
 
 def baseline_context(sim: openactive.Simulation, threads: int,
@@ -123,13 +123,13 @@ def main() -> None:
                     continue
                 sim = openactive.Simulation(scene)
                 ctx, base = baseline_context(sim, args.threads, args.platform)
-                sim.engine.step(steps // 5 + 1)  # warm up: JIT, neighbour lists
+                sim.engine.run(steps // 5 + 1)  # warm up: JIT, neighbour lists
                 base.step(steps // 5 + 1)
                 if use_lammps and lammps_mode is None:
                     lammps_mode = fastest_lammps(sim, PEER_STEPS * steps, args.threads)
                 ours, theirs, ratios = [], [], []
                 for _ in range(args.repeats):  # interleaved, so drifts in load hit all
-                    a = rate(sim.engine.step, n, steps)
+                    a = rate(sim.engine.run, n, steps)
                     b = rate(base.step, n, steps)
                     ours.append(a)
                     theirs.append(b)

@@ -19,7 +19,7 @@ process, median of interleaved repeats [ms per step]:
   interleaved with today's, for the speed-up of the force pass (median of the ratios).
 
 The numba route (``NumbaDiskEngine``) is split into *noise* (the Generator's N normals),
-*list check* (largest displacement since the build), *pairs* (``forces.row_pass``), *drift*
+*list check* (largest displacement since the build), *pairs* (``_kernels.row_pass``), *drift*
 and *rotate* (``integrators/numba_overdamped.py``) and *rebuild* (amortised), with its own
 *output* per step, in the ``particles-profile-numba`` section.
 
@@ -51,8 +51,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import machine, write_section  # noqa: E402
 
 import openactive  # noqa: E402
-from openactive.particles import _neighbours, forces, numba_engine  # noqa: E402
-from openactive.particles.system import build  # noqa: E402
+from openactive.particles import _kernels, _neighbours, numba_engine  # noqa: E402
+from openactive.particles.openmm import forces  # noqa: E402
+from openactive.particles.openmm.system import fused_system  # noqa: E402
 from openactive.units import strip  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,7 +74,7 @@ class ZeroForce:
 def floor_context(engine, computation, threads: int) -> openmm.CustomIntegrator:
     """The engine's own System and program with its PythonForce swapped for ``computation``
     (None: no force at all), in a fresh CPU Context at the engine's positions."""
-    system, integrator, _ = build(engine.model)
+    system, integrator, _ = fused_system(engine.model)
     for i in reversed(range(system.getNumForces())):
         system.removeForce(i)
     if computation is not None:
@@ -90,7 +91,9 @@ def floor_context(engine, computation, threads: int) -> openmm.CustomIntegrator:
 
 
 def before_force(commit: str, fused: forces.FusedDiskForce):
-    """``commit``'s FusedDiskForce with ``fused``'s parameters (its module loaded from git)."""
+    """``commit``'s FusedDiskForce with ``fused``'s parameters (its module loaded from git;
+    commits from before ``forces.py`` was split into ``_kernels``, ``pair_forces`` and
+    ``openmm/forces``)."""
     source = subprocess.run(["git", "show", f"{commit}:openactive/particles/forces.py"],
                             cwd=ROOT, capture_output=True, text=True, check=True).stdout
     path = Path(tempfile.mkdtemp(prefix="openactive-before-")) / "forces_before.py"
@@ -118,20 +121,20 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
     engine = sim.engine
     fused = engine._fused
     nl = fused.neighbour_list(n)
-    engine.step(steps)  # warm up (JIT, first build), then count the builds of a longer run
+    engine.run(steps)  # warm up (JIT, first build), then count the builds of a longer run
     run_steps = 5 * steps
     b0 = nl.builds
-    engine.step(run_steps)
+    engine.run(run_steps)
     builds_per_step = (nl.builds - b0) / run_steps
     pos = engine._xyz()
     buf = fused._buffers(n)
-    parallel = n >= forces.PARALLEL_MIN_N
+    parallel = n >= _kernels.PARALLEL_MIN_N
     rc = fused.cutoff()
     Lx, Ly = fused.box
     ncx, ncy = int(Lx / rc), int(Ly / rc)
 
     def prepare():
-        forces._prepare[parallel](pos, Lx, Ly, ncx, ncy, buf.x, buf.y, buf.cos, buf.sin,
+        _kernels._prepare[parallel](pos, Lx, Ly, ncx, ncy, buf.x, buf.y, buf.cos, buf.sin,
                                   buf.cx, buf.cy, nl.cell, nl.changed)
 
     def check():
@@ -140,7 +143,7 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
         _neighbours.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
 
     def pairs():
-        forces._pass[parallel](buf.x, buf.y, buf.cos, buf.sin, buf.cx, buf.cy, ncx, ncy,
+        _kernels._pass[parallel](buf.x, buf.y, buf.cos, buf.sin, buf.cx, buf.cy, ncx, ncy,
                                ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
                                nl.order_length, nl.order_index, nl.order_key, nl.order_shift,
                                Lx, Ly, fused.D, fused.k, fused.pair_energy, fused.f_pair,
@@ -151,7 +154,7 @@ def profile(n_side: int, model: str, threads: int, repeats: int, before: str | N
                     ("none", None))}
     old = before_force(before, fused) if before else None
     parts = {
-        "step": lambda: engine.step(steps),
+        "step": lambda: engine.run(steps),
         "force": lambda: [fused._forces(pos, True, True, buf.out) for _ in range(steps)],
         "prepare": lambda: [prepare() for _ in range(steps)],
         "check": lambda: [check() for _ in range(steps)],
@@ -193,7 +196,7 @@ def output_cost(scene: openactive.Scene, engine) -> float:
             openactive.Simulation(scene.replace(output_every=100, checkpoint_every=1000),
                                   output=Path(tmp) / "run").run(out_steps)
             totals.append((time.perf_counter() - t0) * 1e3 / out_steps)
-        bare.append(per_call(lambda: engine.step(out_steps), 1) / out_steps)  # noqa: B023
+        bare.append(per_call(lambda: engine.run(out_steps), 1) / out_steps)  # noqa: B023
     return min(totals) - min(bare)
 
 
@@ -205,20 +208,20 @@ def profile_numba(n_side: int, model: str, threads: int, repeats: int) -> dict:
                              threads=threads, seed=1, route="numba")
     e = openactive.Simulation(scene).engine
     nl, m, p = e.neighbour_list, e.model, e._parallel
-    e.step(steps)
+    e.run(steps)
     b0 = nl.builds
-    e.step(5 * steps)
+    e.run(5 * steps)
     builds_per_step = (nl.builds - b0) / (5 * steps)
     x, y, th, c, sn = (a.copy() for a in (e._xw, e._yw, e._theta, e._cos, e._sin))
     gx, gy, xo, yo = (np.empty(n) for _ in range(4))
     Lx, Ly = e.box
     parts = {
-        "step": lambda: e.step(steps),
+        "step": lambda: e.run(steps),
         "noise": lambda: [e._rng.standard_normal(n, out=e._noise) for _ in range(steps)],
         "check": lambda: [_neighbours._kernels["moved", p](x, y, nl.x0, nl.y0, Lx, Ly,
                                                            0.25 * nl.skin * nl.skin)
                           for _ in range(steps)],
-        "pairs": lambda: [forces.row_pass[p](x, y, c, sn, nl.start, nl.neighbours, Lx, Ly, m.D,
+        "pairs": lambda: [_kernels.row_pass[p](x, y, c, sn, nl.start, nl.neighbours, Lx, Ly, m.D,
                                              m.k, m.pair_energy, e._f_pair, e._f_self,
                                              m.Dprime, gx, gy) for _ in range(steps)],
         "drift": lambda: [numba_engine.DRIFT[p](e._x, e._y, gx, gy, 0.0, xo, yo, Lx, Ly,
@@ -328,7 +331,7 @@ def main() -> None:
     numba_lines += [
         "",
         "*noise* = one NumPy Generator draw of N standard normals (serial); *pairs* = "
-        "`forces.row_pass` over the Verlet rows; *drift*, *rotate* = the update kernels "
+        "`_kernels.row_pass` over the Verlet rows; *drift*, *rotate* = the update kernels "
         "(rotate turns u by a series in the small angle increment instead of calling cos and "
         "sin); *Python overhead* = step minus its parts (the loop and the kernel calls); "
         "*output* as above. No OpenMM floor: the parts are the whole step.",

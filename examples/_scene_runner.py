@@ -47,10 +47,7 @@ from typing import Any
 
 import numpy as np
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
+from openactive import toml
 
 EXAMPLES = Path(__file__).resolve().parent
 RESULTS_RUNS = EXAMPLES / "results" / "runs"
@@ -169,7 +166,7 @@ def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str
 
 def sweep_tables(sweep_file: Path, override: Mapping[str, Any] | None = None) -> dict:
     """The tables of a sweep file with an override merged in."""
-    tables = tomllib.loads(Path(sweep_file).read_text())
+    tables = toml.loads(Path(sweep_file).read_text())
     return deep_merge(tables, override or {})
 
 

@@ -51,7 +51,7 @@ class OverdampedActiveIntegrator(openmm.CustomIntegrator):
         D_r: rotational diffusion coefficient [1/time], >= 0.
         scheme: ``"euler"`` or ``"heun"``.
         route: ``"fused"`` or ``"kernel"``; must match how the System was built
-            (``openactive.particles.system.build``).
+            (``openactive.particles.openmm.system.build``).
     """
 
     def __init__(self, dt: float, zeta: float, D_r: float, scheme: str = "euler",

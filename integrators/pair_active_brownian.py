@@ -8,10 +8,10 @@ Reference: the 2024 pair-wise active-force study restated in SPEC.md.
 
 Two force routes (``route``):
 * ``"fused"`` (CPU, Reference; exact in float64): the System's group 0 is a ``PythonForce``
-  wrapping :class:`~openactive.particles.forces.FusedDiskForce`, which reads theta from z and
+  wrapping :class:`~openactive.particles.openmm.forces.FusedDiskForce`, which reads theta from z and
   returns repulsion + pair activity from one Numba pass.
 * ``"kernel"`` (CUDA, OpenCL; everything inside OpenMM's kernels): group 0 holds the repulsion,
-  group 1 :func:`~openactive.particles.forces.pair_active_zforce`; two extra evaluations with
+  group 1 :func:`~openactive.particles.openmm.forces.pair_active_zforce`; two extra evaluations with
   z = eps (c + cos theta), then z = eps (c + sin theta), give the two components up to O(eps^2).
 """
 

@@ -89,42 +89,66 @@ class Engine(Protocol):
 
 @dataclass(frozen=True)
 class EngineEntry:
-    """One registry row: the models an engine class serves and where the class lives
-    (imported only when a scene of that model is built, so OpenMM is not imported for a
-    vertex run)."""
+    """One registry row: the engine class of some models on one route (None for models with
+    a single engine), by where it lives: imported only when a scene of that model and route is
+    built, so OpenMM is imported only by the OpenMM routes."""
 
     models: tuple[str, ...]
     target: str  # "package.module:ClassName"
+    route: str | None = None
 
     def load(self) -> type:
-        module, _, name = self.target.partition(":")
-        return getattr(importlib.import_module(module), name)
+        return _load(self.target)
 
 
-_REGISTRY: dict[str, EngineEntry] = {}
+def _load(target: str):
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
-def register(models: tuple[str, ...], target: str) -> None:
-    """Make ``target`` ("module:Class") the engine of each model name in ``models``."""
-    entry = EngineEntry(tuple(models), target)
+_REGISTRY: dict[tuple[str, str | None], EngineEntry] = {}
+#: model -> "module:function" that gives a scene's route (models with several engines)
+_ROUTERS: dict[str, str] = {}
+
+
+def register(models: tuple[str, ...], target: str, route: str | None = None) -> None:
+    """Make ``target`` ("module:Class") the engine of each model in ``models`` on ``route``."""
+    entry = EngineEntry(tuple(models), target, route)
     for name in models:
-        _REGISTRY[name] = entry
+        _REGISTRY[(name, route)] = entry
 
 
-def engine_class(model: str) -> type:
-    """The engine class registered for ``model`` (a ValueError lists the known models)."""
+def register_router(models: tuple[str, ...], target: str) -> None:
+    """Make ``target`` ("module:function", Scene -> route name) pick the route of each model
+    in ``models`` (as OpenMM picks a Platform: once, when the engine is built)."""
+    for name in models:
+        _ROUTERS[name] = target
+
+
+def engine_key(scene: Scene) -> tuple[str, str | None]:
+    """``(model, route)`` of a validated scene: the route its model's router picks, or None."""
+    router = _ROUTERS.get(scene.model)
+    return scene.model, (_load(router)(scene) if router is not None else None)
+
+
+def engine_class(model: str, route: str | None = None) -> type:
+    """The engine class registered for ``model`` on ``route`` (a ValueError lists what is)."""
     try:
-        return _REGISTRY[model].load()
+        return _REGISTRY[(model, route)].load()
     except KeyError:
-        raise ValueError(f"model {model!r} has no engine; known models: "
-                         f"{', '.join(sorted(_REGISTRY))}") from None
+        known = ", ".join(f"{m}/{r}" if r else m for m, r in _REGISTRY)
+        raise ValueError(f"model {model!r} on route {route!r} has no engine; known: "
+                         f"{known}") from None
 
 
 def models() -> tuple[str, ...]:
     """Every registered model name."""
-    return tuple(_REGISTRY)
+    return tuple(dict.fromkeys(model for model, _ in _REGISTRY))
 
 
-register(DISK_MODELS, "openactive.particles.engine:ParticleEngine")
+register(DISK_MODELS, "openactive.particles.numba_engine:NumbaDiskEngine", "numba")
+register(DISK_MODELS, "openactive.particles.openmm.engine:FusedDiskEngine", "fused")
+register(DISK_MODELS, "openactive.particles.openmm.engine:KernelDiskEngine", "kernel")
+register_router(DISK_MODELS, "openactive.particles.model:choose_route")
 register(VERTEX_MODELS, "openactive.vertex.engine:VertexEngine")
 register(LATTICE_MODELS, "openactive.lattice.engine:LatticeEngine")

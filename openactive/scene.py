@@ -20,13 +20,8 @@ from typing import Any
 
 import tomli_w
 
-from openactive import parameters
+from openactive import parameters, toml
 from openactive.errors import SceneError
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 MODELS = parameters.MODELS
 DEFAULT_STEPS = 1000
@@ -175,8 +170,8 @@ class Scene:
         except (OSError, UnicodeDecodeError) as exc:
             raise SceneError(f"scene file {str(p)!r} cannot be read: {exc}") from None
         try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
+            data = toml.loads(text)
+        except toml.TOMLDecodeError as exc:
             raise SceneError(f"scene file {str(p)!r} is not valid TOML: {exc}") from None
         if "scene" in data and isinstance(data["scene"], dict) and len(data) == 1:
             data = data["scene"]

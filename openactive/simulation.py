@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from openactive import run_directory as layout
-from openactive import threads
+from openactive import threads, toml
 from openactive._version import __version__
 from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
-from openactive.engine import Engine, engine_class
+from openactive.engine import Engine, engine_class, engine_key
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
 from openactive.run_directory import RunDirectory
@@ -38,18 +38,14 @@ from openactive.trigger import Periodic
 from openactive.writers.checkpoint import read_checkpoint, write_checkpoint
 from openactive.writers.writer import Writer
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
-
 #: Longest chunk of steps between two looks at Ctrl-C and the blow-up check.
 MAX_CHUNK = 1000
 
 
 def make_engine(scene: Scene) -> Engine:
-    """The engine of ``scene.model`` (from the registry of :mod:`openactive.engine`)."""
-    cls = engine_class(scene.model)
+    """The engine of ``scene``'s model and route (the registry of :mod:`openactive.engine`,
+    resolved once here)."""
+    cls = engine_class(*engine_key(scene))
     try:
         return cls.from_scene(scene)
     except ValueError as exc:
@@ -338,8 +334,8 @@ class Simulation:
         try:
             scene_toml, state, segments = read_checkpoint(checkpoint)
             try:
-                scene = Scene.from_dict(tomllib.loads(scene_toml))
-            except (SceneError, tomllib.TOMLDecodeError) as exc:
+                scene = Scene.from_dict(toml.loads(scene_toml))
+            except (SceneError, toml.TOMLDecodeError) as exc:
                 raise SimulationError(f"checkpoint {str(checkpoint)!r} holds a bad scene: "
                                       f"{exc}") from exc
             if directory is not None:
@@ -464,8 +460,8 @@ def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) ->
     is refused)."""
     path = directory.file(layout.SCENE)
     try:
-        saved = Scene.from_dict(tomllib.loads(path.read_text())).resolved()
-    except (OSError, tomllib.TOMLDecodeError, SceneError) as exc:
+        saved = Scene.from_dict(toml.loads(path.read_text())).resolved()
+    except (OSError, toml.TOMLDecodeError, SceneError) as exc:
         raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
     if saved != scene.resolved():
         diff = sorted(k for k in set(saved) | set(scene.resolved())

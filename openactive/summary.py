@@ -71,13 +71,14 @@ def small_q_slope(q: np.ndarray, S: np.ndarray, n_shells: int = 10) -> dict:
             "n_shells": int(pick.size)}
 
 
-def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells: int = 10,
-                dq: float = 0.01, figures: bool = True) -> dict:
+def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
+                n_shells: int = 10, dq: float = 0.01, figures: bool = True) -> dict:
     """Measure what the run in ``directory`` showed, and draw it (see the module doc).
 
     Args:
         directory: a run directory (any model).
-        max_frames: most frames of the steady window to average, default 20.
+        max_frames: most frames of the steady window to average; default the one
+            ``analyze`` uses (``pipeline.run.STATIC_FRAMES``), so both report the same Psi_6.
         n_shells: shells of the small-q fit, default 10.
         dq: shell width of the radial average [1/length], default 0.01 (SPEC §4).
         figures: write ``snapshot.png`` and ``structure_factor.png``, default True.
@@ -88,13 +89,15 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int = 20, n_shells:
         :func:`small_q_slope`), ``files``.
     """
     from openactive.pipeline import default_q_max, spread, steady_window
+    from openactive.pipeline.run import STATIC_FRAMES, STEADY_FRACTION
     from openactive.trajectory.reader import Trajectory
 
     directory = Path(directory)
     traj = Trajectory.open(directory)
     pos, box = np.asarray(traj.positions, dtype=np.float64), traj.box
     n_frames, n = pos.shape[:2]
-    frames = spread(steady_window(n_frames), max_frames)
+    frames = spread(steady_window(n_frames, STEADY_FRACTION),
+                    STATIC_FRAMES if max_frames is None else max_frames)
     q, S = structure_factor(pos[frames], box, q_max=default_q_max(box, traj.n_x))
     q0 = first_peak(q, S)
     q_rad, S_rad = radial_average(q, S, dq)

@@ -40,16 +40,3 @@ class Periodic(Trigger):
 
     def next_after(self, step: int) -> int:
         return step + self.period - (step - self.phase) % self.period
-
-
-@dataclass(frozen=True)
-class On(Trigger):
-    """Fires at one step."""
-
-    step: int
-
-    def __call__(self, step: int) -> bool:
-        return step == self.step
-
-    def next_after(self, step: int) -> int | None:
-        return self.step if step < self.step else None

@@ -1,4 +1,4 @@
-"""The engine contract (issue 11.2): every registered engine satisfies ``Engine``, and the
+"""The engine contract: every registered engine satisfies ``Engine``, and the
 contract's promises hold for each: exact checkpoint/restore, forces of the right shape that are
 minus the gradient of the energy (finite differences), state setters that refuse what the
 model does not have."""
@@ -23,8 +23,49 @@ SCENES = {
 
 def test_every_model_has_an_engine_and_every_engine_a_scene() -> None:
     assert sorted(engine.models()) == sorted(SCENES) == sorted(openactive.parameters.MODELS)
-    with pytest.raises(ValueError, match="has no engine; known models"):
+    with pytest.raises(ValueError, match="has no engine; known"):
         engine.engine_class("vm")
+    with pytest.raises(ValueError, match="route 'fused' has no engine"):
+        engine.engine_class("jtvm", "fused")
+
+
+ROUTE_CLASSES = {"numba": "NumbaDiskEngine", "fused": "FusedDiskEngine",
+                 "kernel": "KernelDiskEngine"}
+
+
+@pytest.mark.parametrize("route", sorted(ROUTE_CLASSES))
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_each_disk_route_is_one_engine_class_resolved_once(model: str, route: str) -> None:
+    """(model, route) -> class, as OpenMM resolves a Platform: the scene's route picks the
+    class, and the class is that route's alone."""
+    cls = engine.engine_class(model, route)
+    assert cls.__name__ == ROUTE_CLASSES[route] and cls.route == route
+    scene = openactive.Scene(model=model, n_x=8, n_y=8, route=route)
+    assert engine.engine_key(scene) == (model, route)
+    assert type(make_engine(scene)) is cls
+
+
+def test_the_auto_route_follows_the_platform() -> None:
+    key = engine.engine_key
+    assert key(openactive.Scene(model="pabp")) == ("pabp", "numba")
+    assert key(openactive.Scene(model="abp", platform="Reference")) == ("abp", "fused")
+    assert key(openactive.Scene(model="pabp", platform="CPU", precision="mixed")) == (
+        "pabp", "fused")
+    for gpu in ("CUDA", "OpenCL", "HIP"):
+        assert key(openactive.Scene(model="pabp", platform=gpu)) == ("pabp", "kernel")
+    assert key(openactive.Scene(model="jtvm", n_x=6, n_y=6)) == ("jtvm", None)
+
+
+def test_no_disk_engine_branches_on_its_route() -> None:
+    """One class per route: no engine module asks which route it is on."""
+    from pathlib import Path
+
+    particles = Path(openactive.__file__).parent / "particles"
+    for path in [particles / "numba_engine.py", particles / "_disk_engine.py",
+                 *sorted((particles / "openmm").glob("*.py"))]:
+        text = path.read_text()
+        for needle in ('route == "', "route != \"", "_fused is not None", "_fused is None"):
+            assert needle not in text, f"{path.name} branches on its route: {needle}"
 
 
 #: the disks' OpenMM route on the CPU (``SCENES`` runs them on the default, numba route)

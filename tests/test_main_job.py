@@ -90,6 +90,24 @@ def test_run_summary_of_a_disk_run(tmp_path):
     assert text.startswith("openactive: pabp N = 64") and "small-q S(q) ~ q^(" in text
 
 
+def test_the_closing_summary_and_analyze_report_one_psi6(tmp_path):
+    """One run, one Psi_6: the summary ``openactive run`` prints and ``analyze`` average the
+    same frames (``pipeline.run.STATIC_FRAMES`` of the steady window) the same way."""
+    from openactive.pipeline import analyze_run
+    from openactive.pipeline.run import STATIC_FRAMES
+
+    scene = openactive.Scene(model="pabp", n_x=8, n_y=8, f=0.1, seed=3, steps=1400,
+                             output_every=10, checkpoint_every=700)
+    with openactive.Simulation(scene, output=tmp_path) as sim:
+        sim.run()
+    closing = run_summary(tmp_path, figures=False)
+    analysed = analyze_run(tmp_path, ["order", "spectrum"], progress=False, figures=False)
+    assert len(closing["frames"]) == STATIC_FRAMES == len(analysed["static_frames"])
+    assert closing["frames"] == analysed["static_frames"]
+    for key in ("Psi_6", "Psi_q0", "u2"):
+        assert closing[key] == pytest.approx(analysed[key], rel=1e-12), key
+
+
 def test_run_summary_of_a_tissue_draws_polygons(tmp_path):
     scene = openactive.Scene(model="jtvm", n_x=6, n_y=6, f=0.6, dt=0.01, seed=2, steps=400,
                              output_every=100, checkpoint_every=200)

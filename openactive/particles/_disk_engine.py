@@ -1,4 +1,4 @@
-"""What the two disk engines share (private): :class:`DiskEngineBase`, the engine-contract
+"""What the disk engines share (private): :class:`DiskEngineBase`, the engine-contract
 methods that do not depend on where the state lives (an OpenMM Context, or the numba route's
 arrays)."""
 
@@ -8,12 +8,12 @@ import numpy as np
 
 from openactive.crystal import lattice_spacing
 from openactive.errors import SimulationError
-from openactive.particles.system import DiskModel
+from openactive.particles.model import DiskModel
 from openactive.scene import Scene
 
 
 class DiskEngineBase:
-    """Base of ``ParticleEngine`` and ``NumbaDiskEngine``; subclasses provide
+    """Base of every disk engine (numba, fused, kernel); subclasses provide
     ``set_positions``, ``set_angles``, ``interaction_forces``, ``active_forces`` and
     ``step_count``, and set ``scene``, ``model`` and ``_reference``."""
 

@@ -8,8 +8,8 @@ import numpy as np
 import scipy.optimize
 
 from openactive.crystal import lattice_spacing, triangular_lattice
-from openactive.particles import forces
-from openactive.particles.system import DiskModel
+from openactive.particles.model import DiskModel
+from openactive.particles.pair_forces import DiskForces
 from openactive.scene import Scene
 
 __all__ = ["random_positions", "relax", "initial_configuration", "finite_array"]
@@ -22,8 +22,8 @@ def random_positions(n: int, box: tuple[float, float], rng: np.random.Generator)
 
 def relax(model: DiskModel, positions: np.ndarray, gtol: float = 1e-8) -> np.ndarray:
     """Minimise the repulsion energy of ``model`` from ``(N, 2)`` positions (L-BFGS)."""
-    relaxer = forces.FusedDiskForce(model.D, model.k, model.pair_energy, 0.0, 0.0,
-                                    model.Dprime, *model.box)
+    relaxer = DiskForces(model.D, model.k, model.pair_energy, 0.0, 0.0,
+                         model.Dprime, *model.box)
     zeros = np.zeros(positions.shape[0])
 
     def fun(flat: np.ndarray) -> tuple[float, np.ndarray]:

@@ -4,7 +4,7 @@ OpenMM's CPU platform runs a ``CustomIntegrator`` on its serial reference code, 
 per step before any force (``benchmarks/RESULTS.md``, the particles profile): more than the
 whole step of a tuned code. This route keeps the physics, the float64 force formula and the
 schemes of the OpenMM routes and drops that floor: per step, one force pass over a Verlet list
-(``forces.row_pass``), one drift and one rotation kernel (``integrators/numba_overdamped.py``),
+(``_kernels.row_pass``), one drift and one rotation kernel (``integrators/numba_overdamped.py``),
 and one NumPy ``Generator`` draw of N standard normals for the angles. The unit vectors
 u(theta) are rotated step by step rather than recomputed (see the rotation kernel). Same
 scene, same initial state; the noise is another stream, so trajectories agree with the OpenMM
@@ -29,10 +29,11 @@ from integrators import numba_overdamped as kernels
 from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.jit import serial_and_threaded
-from openactive.particles import forces
+from openactive.particles import _kernels
 from openactive.particles._disk_engine import DiskEngineBase
 from openactive.particles.initial import finite_array, initial_configuration
-from openactive.particles.system import disk_model
+from openactive.particles.model import disk_model
+from openactive.particles.pair_forces import DiskForces
 from openactive.scene import Scene
 
 #: the update kernels of ``integrators/numba_overdamped.py``, serial and threaded
@@ -42,7 +43,7 @@ ROTATE = serial_and_threaded(kernels.rotate_body)
 
 #: From this many disks the numba route uses its threaded kernels (measured on 2 free cores,
 #: ``benchmarks/RESULTS.md``: 1.2x (ABP) and 1.5x (pABP) faster at N = 1024, 1.7-1.9x at 16384;
-#: the fused route keeps ``forces.PARALLEL_MIN_N``, its OpenMM threads share the cores).
+#: the fused route keeps ``_kernels.PARALLEL_MIN_N``, its OpenMM threads share the cores).
 PARALLEL_MIN_N = 1024
 
 #: checkpoint keys of this route (``restore`` tells them from an OpenMM checkpoint)
@@ -58,9 +59,9 @@ class NumbaDiskEngine(DiskEngineBase):
             ``route = "numba"``.
 
     Attributes:
-        model: the :class:`~openactive.particles.system.DiskModel` (f as applied).
+        model: the :class:`~openactive.particles.model.DiskModel` (f as applied).
         neighbour_list: the :class:`~openactive.particles._neighbours.VerletList` of the step
-            (``forces.verlet_list``, the fused route's skin and cutoff).
+            (``_kernels.verlet_list``, the fused route's skin and cutoff).
     """
 
     route = "numba"
@@ -76,10 +77,10 @@ class NumbaDiskEngine(DiskEngineBase):
         self.n = m.n
         self._f_self, self._f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
         # exact twin for forces() and energy() (independent of the step's pass)
-        self._twin = forces.FusedDiskForce(m.D, m.k, m.pair_energy, self._f_self, self._f_pair,
+        self._twin = DiskForces(m.D, m.k, m.pair_energy, self._f_self, self._f_pair,
                                            m.Dprime, *self.box)
         self._parallel = self.n >= PARALLEL_MIN_N
-        self.neighbour_list = forces.verlet_list(self.n, self.box, self._twin.cutoff(),
+        self.neighbour_list = _kernels.verlet_list(self.n, self.box, self._twin.cutoff(),
                                                  self._parallel)
         n = self.n
         self._x, self._y, self._theta = np.empty(n), np.empty(n), np.empty(n)
@@ -118,14 +119,12 @@ class NumbaDiskEngine(DiskEngineBase):
                           self._x, self._y, Lx, Ly, self._xw, self._yw)
             self._step += 1
 
-    step = run
-
     def _force(self, gx: np.ndarray, gy: np.ndarray) -> None:
         """G = -dU/dr + lambda at the wrapped positions and cos/sin theta, into (gx, gy)."""
         m = self.model
         nl = self.neighbour_list
         nl.update(self._xw, self._yw)
-        forces.row_pass[self._parallel](
+        _kernels.row_pass[self._parallel](
             self._xw, self._yw, self._cos, self._sin, nl.start, nl.neighbours, *self.box, m.D,
             m.k, m.pair_energy, self._f_pair, self._f_self, m.Dprime, gx, gy)
 

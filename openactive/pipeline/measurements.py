@@ -36,7 +36,7 @@ class Skipped(Exception):
 
 
 _PARTICLE_MODELS = DISK_MODELS
-_VERTEX_MODELS = (*VERTEX_MODELS, "vm")  # "vm": runs written by an early version
+_VERTEX_MODELS = VERTEX_MODELS
 
 
 def _bar(run, frames, desc: str):
@@ -234,7 +234,7 @@ def default_k(traj) -> float:
     model = traj.model.lower()
     scene = traj.scene
     if model in _PARTICLE_MODELS:
-        D = scene.get("D", scene.get("particles", {}).get("D", 2.0))
+        D = scene.get("D", 2.0)
         return float(2.0 * np.pi / float(D))
     if model in _VERTEX_MODELS:
         return float(2.0 * np.pi)

@@ -83,6 +83,13 @@ class RunData:
         return int(self.positions.shape[1])
 
 
+#: the frames every static average uses, ``analyze`` and the closing summary of ``run`` alike
+#: (so a run reports one Psi_6): at most STATIC_FRAMES of the steady window, which starts at
+#: STEADY_FRACTION of the frames
+STATIC_FRAMES = 50
+STEADY_FRACTION = 0.5
+
+
 def analyze_run(
     directory: str | os.PathLike,
     what: list[str] | None = None,
@@ -93,8 +100,8 @@ def analyze_run(
     dr: float | None = None,
     r_max: float | None = None,
     k: float | None = None,
-    steady_fraction: float = 0.5,
-    max_frames: int = 50,
+    steady_fraction: float = STEADY_FRACTION,
+    max_frames: int = STATIC_FRAMES,
     correlation_frames: int = 5,
     movie_frames: int = 60,
     figures: bool = True,

@@ -115,13 +115,11 @@ def _wait_until_unlocked(directory: Path, timeout: float) -> None:
 
 def _check_same_scene(directory: Path, scene) -> None:
     """A checkpoint of another scene (the sweep file changed) is an error, not a resume."""
+    from openactive import toml
+
     try:
-        import tomllib
-    except ModuleNotFoundError:  # pragma: no cover
-        import tomli as tomllib
-    try:
-        stored = tomllib.loads((directory / SCENE).read_text())
-    except (OSError, tomllib.TOMLDecodeError):
+        stored = toml.loads((directory / SCENE).read_text())
+    except (OSError, toml.TOMLDecodeError):
         return
     want = scene.resolved()
     differ = sorted(k for k in set(stored) | set(want)

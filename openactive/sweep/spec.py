@@ -42,14 +42,9 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from openactive import parameters
+from openactive import parameters, toml
 from openactive.errors import SceneError, SweepError
 from openactive.scene import Scene
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 TABLES = ("scene", "grid", "zip", "analysis")
 ANALYSIS_KEYS = ("what", "figures")
@@ -138,12 +133,12 @@ class SweepSpec:
         """Read and validate a sweep file; every problem is a :class:`SweepError`."""
         p = Path(path)
         try:
-            data = tomllib.loads(p.read_text())
+            data = toml.loads(p.read_text())
         except FileNotFoundError:
             raise SweepError(f"sweep file {str(p)!r} does not exist") from None
         except (OSError, UnicodeDecodeError) as exc:
             raise SweepError(f"sweep file {str(p)!r} cannot be read: {exc}") from None
-        except tomllib.TOMLDecodeError as exc:
+        except toml.TOMLDecodeError as exc:
             raise SweepError(f"sweep file {str(p)!r} is not valid TOML: {exc}") from None
         try:
             return cls.from_dict(data, base_dir=p.parent, source=p)

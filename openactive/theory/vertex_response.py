@@ -184,9 +184,6 @@ class VertexLinearResponse(_LinearResponse):
         self._verts = hexagon_vertices(A0)
         self._H = hexagon_energy_hessian(s0, k=k, A0=A0)
         self._J = hexagon_centroid_jacobian(self._verts)
-        a1 = np.array([self._a, 0.0])
-        a2 = np.array([self._a / 2.0, self._a * np.sqrt(3.0) / 2.0])
-        self._a1, self._a2 = a1, a2
         # edges from A (vertex 1 of a cell) to its three B neighbours
         rA = self._verts[1]
         self._d = np.array([self._verts[0] - rA, self._verts[2] - rA, [0.0, self.ell]])

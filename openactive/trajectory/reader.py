@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from openactive import toml
 from openactive.errors import SimulationError
 from openactive.run_directory import (
     FRAMES,
@@ -34,11 +35,6 @@ from openactive.run_directory import (
     RunDirectory,
     check_segment,
 )
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 
 @dataclass
@@ -95,7 +91,7 @@ class Trajectory:
                     f"{str(d / name)!r} is missing: {str(d)!r} is not an openactive run directory"
                 )
         try:
-            scene = tomllib.loads((d / SCENE).read_text())
+            scene = toml.loads((d / SCENE).read_text())
         except Exception as exc:  # noqa: BLE001 - any parse failure is corruption
             raise SimulationError(f"{str(d / 'scene.toml')!r} is corrupt: {exc}") from exc
         metadata = {}

@@ -1,7 +1,7 @@
 """The Numba time-step driver of the vertex model (private): :func:`run_steps`.
 
 One loop body, :func:`_run_steps_body`, compiled twice (serial and threaded, as
-:mod:`openactive.particles.forces` does). Its parallel loops run over fixed-size chunks whose
+:mod:`openactive.particles._kernels` does). Its parallel loops run over fixed-size chunks whose
 partial sums are added in chunk order, so every result is bit-for-bit independent of the
 number of threads and of which of the two is used.
 """

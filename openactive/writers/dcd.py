@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import mdtraj
 import numpy as np
 
 from openactive.atomic import atomic_path
@@ -45,6 +44,8 @@ class DCDWriter(SegmentWriter):
         xyz = np.zeros(pos.shape[:2] + (3,), dtype=np.float32)
         xyz[..., :2] = pos * NM_TO_ANGSTROM
         box = np.array(frames[0].box + (1.0,), dtype=np.float32) * NM_TO_ANGSTROM
+        import mdtraj  # here, not at import: mdtraj imports OpenMM, which a numba run avoids
+
         with atomic_path(self.directory.segment(TRAJECTORY, segment)) as tmp, \
                 mdtraj.formats.DCDTrajectoryFile(str(tmp), "w", force_overwrite=True) as dcd:
             dcd.write(xyz, cell_lengths=np.tile(box, (len(frames), 1)),
@@ -53,6 +54,8 @@ class DCDWriter(SegmentWriter):
 
 def write_topology(path: Path, positions: np.ndarray, box: tuple[float, float]) -> None:
     """A PDB topology of N single-atom residues for the DCD segments (atomic)."""
+    import mdtraj
+
     top = mdtraj.Topology()
     chain = top.add_chain()
     for _ in range(positions.shape[0]):

@@ -8,13 +8,16 @@ checkpoints do not change a trajectory by one bit."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import openactive
 from openactive import SceneError, SimulationError, stability
-from openactive.particles import forces
 from openactive.particles.numba_engine import NumbaDiskEngine
+from openactive.particles.pair_forces import DiskForces
 from openactive.simulation import make_engine
 from openactive.theory import DiskLinearResponse
 from tests.particles.disk_reference import direct_forces, tree_forces
@@ -175,6 +178,23 @@ def test_pass_matches_the_fused_routes_force_on_the_same_state() -> None:
     eng = make_engine(_scene(n_x=64, n_y=64, initial="disordered", seed=2))
     gx, gy = np.empty(eng.n), np.empty(eng.n)
     eng._force(gx, gy)
-    twin = forces.FusedDiskForce(2.0, 1.0, 0.5, 0.0, eng.model.f, 3.0, *eng.box)
+    twin = DiskForces(2.0, 1.0, 0.5, 0.0, eng.model.f, 3.0, *eng.box)
     _, G = twin.evaluate(eng.positions(), eng.angles())
     np.testing.assert_allclose(np.column_stack([gx, gy]), G[:, :2], rtol=0, atol=1e-12)
+
+
+def test_a_numba_route_run_imports_no_openmm(tmp_path) -> None:
+    """The numba route is free of OpenMM: a pABP run, written to npz and GSD, in a fresh
+    interpreter never imports it (DCD output goes through mdtraj, which imports OpenMM's units;
+    the route itself does not)."""
+    code = (
+        "import sys, openactive\n"
+        "scene = openactive.Scene(model='pabp', n_x=8, n_y=8, f=0.1, steps=40, "
+        "output_every=20, checkpoint_every=20, formats=['npz', 'gsd'])\n"
+        f"sim = openactive.Simulation(scene, output={str(tmp_path / 'run')!r})\n"
+        "sim.run()\n"
+        "assert type(sim.engine).__name__ == 'NumbaDiskEngine'\n"
+        "print('openmm' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, cwd=tmp_path)
+    assert out.stdout.strip().splitlines()[-1] == "False", out.stdout + out.stderr

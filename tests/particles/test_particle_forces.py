@@ -80,7 +80,7 @@ def test_parallel_kernel_at_large_n_matches_tree_reference(model):
     """96 x 96 > PARALLEL_MIN_N: the multi-threaded branch of the fused kernel."""
     from disk_reference import tree_forces
 
-    from openactive.particles.forces import PARALLEL_MIN_N
+    from openactive.particles._kernels import PARALLEL_MIN_N
 
     sim = openactive.Simulation(openactive.Scene(model=model, n_x=96, n_y=96, f=0.1, seed=8))
     assert sim.scene.n >= PARALLEL_MIN_N
@@ -98,13 +98,13 @@ def test_parallel_kernel_at_large_n_matches_tree_reference(model):
 
 
 def moving_force(model: str, f: float = 0.1, n_x: int = 10, n_y: int = 10, seed: int = 11):
-    """The FusedDiskForce of a 10 x 10 scene, its lattice, box and a generator."""
+    """The DiskForces of a 10 x 10 scene, its lattice, box and a generator."""
     from openactive.crystal import lattice_spacing, triangular_lattice
-    from openactive.particles import forces
+    from openactive.particles.pair_forces import DiskForces
 
     lattice, box = triangular_lattice(n_x, n_y, lattice_spacing(1.0, 2.0))
     f_self, f_pair = (f, 0.0) if model == "abp" else (0.0, f)
-    return (forces.FusedDiskForce(2.0, 1.0, 0.5, f_self, f_pair, 3.0, *box), lattice,
+    return (DiskForces(2.0, 1.0, 0.5, f_self, f_pair, 3.0, *box), lattice,
             np.asarray(box), np.random.default_rng(seed))
 
 
@@ -121,9 +121,9 @@ def assert_matches_direct(force, pos, theta, box, model, f):
 def test_verlet_pass_matches_direct_sum_after_arbitrary_motion(model, parallel, monkeypatch):
     """Random walks of every size: small ones reuse the list, large ones rebuild it; every
     evaluation equals the O(N^2) pair sum. ``parallel`` picks the threaded compilation."""
-    from openactive.particles import forces
+    from openactive.particles import pair_forces
 
-    monkeypatch.setattr(forces, "PARALLEL_MIN_N", 0 if parallel else 10**9)
+    monkeypatch.setattr(pair_forces, "PARALLEL_MIN_N", 0 if parallel else 10**9)
     force, pos, box, rng = moving_force(model)
     theta = rng.uniform(0.0, 2 * np.pi, len(pos))
     reused = rebuilt = 0
@@ -163,7 +163,7 @@ def test_openmm_call_reuses_its_buffers_and_the_force_still_pickles():
 
     sim, pos, theta = disordered("pabp", "CPU", "fused")
     fused = sim.engine._fused
-    sim.engine.step(3)
+    sim.engine.run(3)
     out = fused._buffers(sim.scene.n).out
     assert fused._forces(np.column_stack([pos, theta]), True, True, out)[1] is out
     clone = pickle.loads(pickle.dumps(fused))

@@ -9,7 +9,7 @@ import openmm
 import pytest
 
 import openactive
-from openactive.particles.engine import WANTED_PROPERTIES, platform_properties
+from openactive.particles.openmm.engine import WANTED_PROPERTIES, platform_properties
 
 #: the precisions each platform offers: CPU's kernels are always mixed and Reference always
 #: double (the Scene refuses the others there); the GPU platforms offer all three.

@@ -99,11 +99,11 @@ def lbfgs_tolerance(reference: np.ndarray, scene: dict, gtol: float = 1e-8) -> f
     Hessian there (central differences of the float64 forces, step 1e-6: good to ~1e-6
     relative, far below the factor 2 of margin)."""
     import openactive
-    from openactive.particles import forces
-    from openactive.particles.system import disk_model
+    from openactive.particles.model import disk_model
+    from openactive.particles.pair_forces import DiskForces
 
     model = disk_model(openactive.Scene(**scene), "fused")
-    relaxer = forces.FusedDiskForce(model.D, model.k, model.pair_energy, 0.0, 0.0,
+    relaxer = DiskForces(model.D, model.k, model.pair_energy, 0.0, 0.0,
                                     model.Dprime, *model.box)
     zeros = np.zeros(len(reference))
 

@@ -1,15 +1,8 @@
-"""Forces of the disk models (SPEC §1) as OpenMM Force objects, and their exact NumPy twins.
-
-All quantities in reduced units: D/2 = 1, k (D/2)^2 = 1, zeta/k = 1; OpenMM's nm, ps and kJ/mol
-stand for [length], [time] and [energy] (see ``openactive/units.py``).
-
-Force groups used by the integrators (``integrators/``):
-
-* group 0: the in-plane interaction force, evaluated with every z = 0 — the harmonic repulsion
-  ``U = sum_{mu<nu} c k (D - r)^2 Theta(D - r)`` (c = 1/2 by default, ``pair_energy``), or, on
-  the fused route, the repulsion *and* the active force in one Numba pass
-  (:class:`FusedDiskForce`, which reads theta from z);
-* group 1: the pABP z-route force of the kernel route (:func:`pair_active_zforce`).
+"""Numba kernels of the disk models' float64 force pass (SPEC §1), private: the repulsion
+``U = sum_{mu<nu} c k (D - r)^2 Theta(D - r)`` and the active forces
+``lambda_mu = f_self u(theta_mu) + f_pair sum_nu (u_mu - u_nu) beta(r_mu_nu)``, summed over
+Verlet rows (:mod:`openactive.particles._neighbours`). Behind
+:class:`openactive.particles.pair_forces.DiskForces` and the numba route's engine; no OpenMM.
 """
 
 from __future__ import annotations
@@ -18,147 +11,9 @@ import math
 
 import numba
 import numpy as np
-import openmm
 
-from integrators.force_groups import ACTIVE_GROUP, INTERACTION_GROUP
 from openactive.jit import serial_and_threaded
 from openactive.particles import _neighbours
-from openactive.units import strip
-
-
-def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.CustomNonbondedForce:
-    """OpenMM force of the pair energy ``pair_energy * k * (D - r)^2 Theta(D - r)`` (SPEC §1).
-
-    Args:
-        D: disk diameter [length].
-        k: spring constant [energy / length^2].
-        pair_energy: the prefactor c of the per-pair energy (1/2 by default).
-    """
-    force = openmm.CustomNonbondedForce("c_pair*k_rep*(D_rep-r)^2*step(D_rep-r)")
-    force.addGlobalParameter("c_pair", pair_energy)
-    force.addGlobalParameter("k_rep", k)
-    force.addGlobalParameter("D_rep", D)
-    force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
-    force.setCutoffDistance(D)
-    force.setUseLongRangeCorrection(False)
-    force.setForceGroup(INTERACTION_GROUP)
-    return force
-
-
-def pair_active_zforce(f: float, Dprime: float, eps: float) -> openmm.CustomNonbondedForce:
-    """One Cartesian component of the pABP force through the z-route of SPEC §1.
-
-    With z_mu = eps (c + s_mu), the energy ``(f/eps) Phi(r)`` gives the z-force
-    ``f sum_nu beta(r) (s_mu - s_nu)`` up to O(eps^2) (in-plane part discarded).
-    """
-    expr = "(f_pair/eps_z)*step(Dp_pair-r)*(Dp_pair^2/6 - r^2/2 + r^3/(3*Dp_pair))"
-    force = openmm.CustomNonbondedForce(expr)
-    force.addGlobalParameter("f_pair", f)
-    force.addGlobalParameter("eps_z", eps)
-    force.addGlobalParameter("Dp_pair", Dprime)
-    force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
-    force.setCutoffDistance(Dprime)
-    force.setUseLongRangeCorrection(False)
-    force.setForceGroup(ACTIVE_GROUP)
-    return force
-
-
-class FusedDiskForce:
-    """Repulsion + active force in one Numba pass, for OpenMM's ``PythonForce`` (the fused route).
-
-    Reads theta_mu from z and returns ``-dU/dr_mu + lambda_mu`` in-plane and 0 along z, with
-    ``lambda_mu = f_self u(theta_mu) + f_pair sum_nu (u_mu - u_nu) beta(r_mu_nu)`` (ABP: f_pair = 0;
-    pABP: f_self = 0). The energy returned is the repulsion energy. All in float64. Picklable
-    (a module-level class; the neighbour lists and buffers are not pickled), so Systems
-    serialise.
-
-    Pairs come from a Verlet list (``_neighbours.VerletList``) of radius r_c + ``skin``, rebuilt
-    only when a disk has moved more than skin/2 since the last build; each disk sums its pairs
-    in the order of a cell list of cells >= r_c (so the result does not depend on when the list
-    was built). The call from OpenMM reuses its buffers: no per-step allocation.
-
-    Args:
-        D: diameter [length]. k: stiffness [energy/length^2]. pair_energy: prefactor c.
-        f_self: ABP drive [energy/length]. f_pair: pABP prefactor [energy/length].
-        Dprime: range D' of beta [length]. Lx, Ly: box [length].
-        skin: Verlet-list margin [length] (None: :data:`SKIN`, less where the box is small).
-    """
-
-    def __init__(self, D: float, k: float, pair_energy: float, f_self: float, f_pair: float,
-                 Dprime: float, Lx: float, Ly: float, skin: float | None = None) -> None:
-        self.D, self.k, self.pair_energy = float(D), float(k), float(pair_energy)
-        self.f_self, self.f_pair, self.Dprime = float(f_self), float(f_pair), float(Dprime)
-        self.box = (float(Lx), float(Ly))
-        self.skin = None if skin is None else float(skin)
-        self._cache: dict = {}
-
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["_cache"] = {}
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        state.setdefault("skin", None)
-        state["_cache"] = {}
-        self.__dict__.update(state)
-
-    def __call__(self, state: openmm.State) -> tuple[float, np.ndarray]:
-        pos = strip(state.getPositions(asNumpy=True))
-        return self._forces(pos, True, True, self._buffers(pos.shape[0]).out)
-
-    def evaluate(self, positions: np.ndarray, angles: np.ndarray, interaction: bool = True,
-                 active: bool = True) -> tuple[float, np.ndarray]:
-        """``(energy, (N, 3) forces)`` at ``(N, 2)`` positions and ``(N,)`` angles; either part
-        can be switched off (``interaction=False`` gives lambda alone)."""
-        pos = np.empty((positions.shape[0], 3))
-        pos[:, :2] = positions
-        pos[:, 2] = angles
-        return self._forces(pos, interaction, active, np.zeros((pos.shape[0], 3)))
-
-    def cutoff(self, active: bool = True) -> float:
-        """The range r_c of the pass [length]: D, or max(D, D') for pABP's active part."""
-        return max(self.D, self.Dprime if (self.f_pair != 0.0 and active) else 0.0)
-
-    def neighbour_list(self, n: int, active: bool = True) -> _neighbours.VerletList:
-        """The Verlet list the pass uses for ``n`` disks (one per cutoff; made on first use)."""
-        rc = self.cutoff(active)
-        key = ("list", n, rc)
-        if key not in self._cache:
-            self._cache[key] = verlet_list(n, self.box, rc, n >= PARALLEL_MIN_N, self.skin)
-        return self._cache[key]
-
-    def _buffers(self, n: int) -> _Buffers:
-        key = ("buffers", n)
-        if key not in self._cache:
-            self._cache[key] = _Buffers(n)
-        return self._cache[key]
-
-    def _forces(self, pos: np.ndarray, interaction: bool, active: bool, out: np.ndarray
-                ) -> tuple[float, np.ndarray]:
-        k = self.k if interaction else 0.0
-        f_self = self.f_self if active else 0.0
-        f_pair = self.f_pair if active else 0.0
-        n = pos.shape[0]
-        rc = self.cutoff(active)
-        Lx, Ly = self.box
-        b = self._buffers(n)
-        parallel = n >= PARALLEL_MIN_N
-        ncx, ncy = int(Lx / rc), int(Ly / rc)  # the cells that fix each disk's summation order
-        nl = self.neighbour_list(n, active)
-        _prepare[parallel](pos, Lx, Ly, ncx, ncy, b.x, b.y, b.cos, b.sin, b.cx, b.cy, nl.cell,
-                           nl.changed)
-        nl.update(b.x, b.y)
-        if nl.ordered:
-            _neighbours.mark_dirty(nl.changed, nl.start, nl.neighbours, nl.dirty)
-        else:
-            nl.dirty[:] = 1
-        energy = _pass[parallel](b.x, b.y, b.cos, b.sin, b.cx, b.cy, ncx, ncy,
-                                 ncx < 3 or ncy < 3, nl.start, nl.neighbours, nl.dirty,
-                                 nl.order_length, nl.order_index, nl.order_key,
-                                 nl.order_shift, Lx, Ly, self.D, k, self.pair_energy, f_pair,
-                                 f_self, self.Dprime, rc, out, b.energy)
-        nl.ordered = True
-        return energy, out
 
 
 def verlet_list(n: int, box: tuple[float, float], cutoff: float, parallel: bool,
@@ -171,8 +26,8 @@ def verlet_list(n: int, box: tuple[float, float], cutoff: float, parallel: bool,
 
 
 class _Buffers:
-    """Per-disk work arrays of one :class:`FusedDiskForce` (wrapped positions, cos, sin, cells,
-    energies) and the (N, 3) force array returned to OpenMM, which copies it."""
+    """Per-disk work arrays of one :class:`~openactive.particles.pair_forces.DiskForces`
+    (wrapped positions, cos, sin, cells, energies) and the (N, 3) force array it returns."""
 
     def __init__(self, n: int) -> None:
         self.x, self.y, self.cos, self.sin = (np.empty(n) for _ in range(4))
