@@ -2,17 +2,21 @@
 (action–reaction) and particle-wise active forces. The science is in SPEC.md; units in
 ``openactive/units.py``."""
 
-# OpenMP's wait policy is left at GNU libgomp's default (spin briefly, then sleep): on 2 free
-# cores the threaded kernels ran 1.2-1.9x faster with it than with OMP_WAIT_POLICY=PASSIVE,
-# whose wake-up at each parallel region cost ~60 us here (benchmarks/RESULTS.md). On a machine
-# shared with other jobs, export OMP_WAIT_POLICY=PASSIVE before starting Python.
-from openactive._version import __version__
-from openactive.errors import NotComputedError, SceneError, SimulationError
-from openactive.frame import Frame
-from openactive.scene import Scene
-from openactive.simulation import Simulation
-from openactive.sweep import Sweep
-from openactive.trajectory.reader import Trajectory
+# GNU OpenMP's wait policy is chosen before any OpenMP runtime loads: its default (spin, then
+# sleep) where the cores are free, PASSIVE where other jobs are running on them, unless the user
+# exported one or OPENACTIVE_WAIT_POLICY fixes it (openactive.threads.choose_wait_policy;
+# benchmarks/RESULTS.md, thread settings).
+from openactive import threads as _threads
+
+_threads.choose_wait_policy()
+
+from openactive._version import __version__  # noqa: E402
+from openactive.errors import NotComputedError, SceneError, SimulationError  # noqa: E402
+from openactive.frame import Frame  # noqa: E402
+from openactive.scene import Scene  # noqa: E402
+from openactive.simulation import Simulation  # noqa: E402
+from openactive.sweep import Sweep  # noqa: E402
+from openactive.trajectory.reader import Trajectory  # noqa: E402
 
 __all__ = [
     "Frame",

@@ -18,6 +18,7 @@ import platform
 import signal
 import threading
 import time
+import weakref
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -78,8 +79,10 @@ def check_time_step(scene: Scene) -> None:
 class Simulation:
     """Run a :class:`~openactive.Scene`.
 
-    A run directory is locked (an exclusive ``flock``) from the moment it is opened until the
-    end of each :meth:`run`, so two processes never write one directory.
+    A run directory is locked (an exclusive ``flock``) for the Simulation's whole life: from
+    the moment it is opened until :meth:`close`, the end of a ``with`` block, the object's
+    collection or the process's exit, so a second writer (``openactive resume`` of the same
+    directory, another Simulation) is refused between :meth:`run` calls too.
 
     Args:
         scene: a Scene, or keyword arguments for one.
@@ -119,6 +122,7 @@ class Simulation:
         self._steps_run = 0
         self._last_frame_step = -1
         self._interrupted = False
+        self._failed: str | None = None
         if output is not None:
             self._check_run_length()
             self._open(RunDirectory(output), fresh=True)
@@ -166,6 +170,11 @@ class Simulation:
             steps = max(self.scene.total_steps - self.engine.step_count, 0)
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
             raise ValueError(f"steps must be an integer >= 0, got {steps!r}")
+        if self._failed is not None:
+            where = (f"Simulation.resume({str(self.directory.path)!r})"
+                     if self.directory is not None else "a new Simulation")
+            raise SimulationError(f"this Simulation stopped: {self._failed}; continue from "
+                                  f"the last good checkpoint with {where}")
         end = self.engine.step_count + int(steps)
         if self.directory is not None:
             self.directory.lock()  # before the try: a refused lock writes nothing
@@ -195,6 +204,7 @@ class Simulation:
             raise
         except SimulationError as exc:
             status = f"failed: {exc}"
+            self._failed = str(exc)
             raise
         except OSError as exc:
             status = f"failed: {exc}"
@@ -203,7 +213,7 @@ class Simulation:
             self._wall += time.perf_counter() - t0
             if bar is not None:
                 bar.close()
-            if self.directory is not None:
+            if self.directory is not None:  # the lock stays held until close() ...
                 try:
                     if status == "completed":
                         self._save_checkpoint(status)
@@ -211,7 +221,8 @@ class Simulation:
                         with contextlib.suppress(OSError):
                             self._write_metadata(status)
                 finally:
-                    self.directory.unlock()
+                    if self._failed is not None:  # ... unless the run failed: it is over
+                        self._release()
 
     def _next_stop(self, now: int) -> int:
         """The next step at which a writer or the checkpoint is due (chunks end there)."""
@@ -301,7 +312,7 @@ class Simulation:
         for w in self.writers:
             w.close()
         if self.directory is not None:
-            self.directory.unlock()
+            self._release()
 
     def __enter__(self) -> Simulation:
         return self
@@ -388,6 +399,8 @@ class Simulation:
         else:
             directory.truncate(self._segments)
         self.directory = directory
+        # the lock is the Simulation's: released by close(), or when the object is collected
+        self._release = weakref.finalize(self, directory.unlock)
         self.writers = self._default_writers(directory) + self.writers
         for w in self.writers:
             w.truncate(self._segments)
@@ -430,6 +443,7 @@ class Simulation:
             "seed": self.scene.seed,
             "dt": self.scene.dt,
             "threads": self.threads,
+            "omp_wait_policy": dict(threads.wait_policy),
             "formats": list(self.scene.formats),
             "conventions": {**self.scene.conventions(), **self.engine.metadata()},
             "status": status,

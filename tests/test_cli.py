@@ -43,8 +43,8 @@ def test_cli_errors_are_clear(tmp_path, capsys):
 def test_analyze_command_writes_summary_and_figures(tmp_path, capsys):
     scene = openactive.Scene(model="pabp", n_x=8, n_y=8, f=0.02, steps=400, output_every=50,
                              checkpoint_every=200)
-    sim = openactive.Simulation(scene, output=tmp_path / "r")
-    sim.run()
+    with openactive.Simulation(scene, output=tmp_path / "r") as sim:
+        sim.run()
     assert main(["analyze", str(tmp_path / "r"), "-q", "--what", "structure", "order"]) == 0
     summary = json.loads((tmp_path / "r" / "analysis" / "summary.json").read_text())
     assert 0.9 < summary["Psi_6"] <= 1.0  # a barely driven crystal stays hexatic

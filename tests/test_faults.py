@@ -147,6 +147,7 @@ def test_resume_touches_only_files_the_package_wrote(tmp_path) -> None:
     out = tmp_path / "r"
     sim = openactive.Simulation(_small(), output=out)
     sim.run(150)  # segments 0, 1 committed; the checkpoint at step 100
+    sim.directory.unlock()  # as if its process had died here
     (out / "frames" / "NOTES.txt").write_text("mine")
     (out / "trajectory" / "my_analysis").mkdir()
     (out / "trajectory" / "my_analysis" / "x.npz").write_bytes(b"mine")
@@ -401,3 +402,42 @@ def test_a_nan_inside_an_openmm_step_names_the_cause_and_a_safe_setting():
     sim.engine.context.setPositions(xyz)
     with pytest.raises(SimulationError, match=r"NaN.*lower dt \(now 0.1\) or f \(now 0.1\)"):
         sim.engine.run(1)
+
+
+def _small_run_scene() -> openactive.Scene:
+    return openactive.Scene(model="pabp", n_x=8, n_y=8, f=0.1, steps=400, output_every=50,
+                            checkpoint_every=100, formats=["npz", "gsd"], seed=4)
+
+
+def test_a_simulation_holds_its_lock_between_runs_until_closed(tmp_path):
+    """The lock is the Simulation's for its whole life: between two run() calls a resume (in
+    this process or from the command line) is refused, and the stale writer cannot be
+    overtaken; close() releases it."""
+    out = tmp_path / "run"
+    sim = openactive.Simulation(_small_run_scene(), output=out)
+    sim.run(100)
+    with pytest.raises(SimulationError, match="in use by another openactive process"):
+        openactive.Simulation.resume(out)
+    cmd = subprocess.run([sys.executable, "-m", "openactive.cli", "resume", str(out), "-q"],
+                         capture_output=True, text=True)
+    assert cmd.returncode == 2 and "in use by another openactive process" in cmd.stderr
+    sim.run(100)  # the owner carries on
+    sim.close()
+    resumed = openactive.Simulation.resume(out)
+    assert resumed.engine.step_count == 200
+    with resumed:
+        resumed.run()
+    traj = openactive.Trajectory.open(out)
+    np.testing.assert_array_equal(traj.steps, np.arange(0, 401, 50))  # one history, no repeats
+
+
+def test_a_collected_simulation_releases_its_lock(tmp_path):
+    import gc
+
+    out = tmp_path / "run"
+    sim = openactive.Simulation(_small_run_scene(), output=out)
+    sim.run(100)
+    del sim
+    gc.collect()
+    with openactive.Simulation.resume(out) as again:
+        assert again.engine.step_count == 100

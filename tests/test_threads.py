@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import doctest
+import json
+import os
+import subprocess
+import sys
 import threading
+import time
 
 import numba
 import numpy as np
 import openmm
 import pytest
 
+import openactive
 from openactive import threads
 from openactive.analysis import _fft, structure_factor
 
@@ -100,3 +106,52 @@ def test_docstring_example():
     result = doctest.testmod(threads, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
     assert threads.current() == min(threads.available(), numba.config.NUMBA_NUM_THREADS)
+
+
+_POLICY = ("import json, os, openactive\n"
+           "from openactive import threads\n"
+           "print(json.dumps([threads.wait_policy, os.environ.get('OMP_WAIT_POLICY')]))")
+
+
+def _policy_in_fresh_interpreter(**env: str) -> tuple[dict, str | None]:
+    clean = {k: v for k, v in os.environ.items()
+             if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "OPENACTIVE_WAIT_POLICY")}
+    out = subprocess.run([sys.executable, "-c", _POLICY], env={**clean, **env},
+                         capture_output=True, text=True, check=True)
+    policy, exported = json.loads(out.stdout.strip().splitlines()[-1])
+    return policy, exported
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/loadavg"), reason="reads /proc/loadavg (Linux)")
+def test_busy_cores_at_import_choose_the_passive_wait_policy():
+    """Jobs started a moment ago count (the load average would lag by a minute): with as many
+    busy processes as cores, importing openactive exports OMP_WAIT_POLICY=PASSIVE before any
+    OpenMP runtime loads; a policy the user exported is kept."""
+    n = threads.available()
+    load = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+    try:
+        time.sleep(0.3)
+        assert threads.busy_elsewhere() >= n
+        assert threads.free_cores() == 1
+        policy, exported = _policy_in_fresh_interpreter()
+        assert policy["chosen_by"] == "openactive" and int(policy["busy_elsewhere"]) >= 1
+        assert policy["OMP_WAIT_POLICY"] == exported == "PASSIVE"
+        policy, exported = _policy_in_fresh_interpreter(OMP_WAIT_POLICY="ACTIVE")
+        assert policy == {"OMP_WAIT_POLICY": "ACTIVE", "chosen_by": "user"}
+        assert exported == "ACTIVE"
+        policy, exported = _policy_in_fresh_interpreter(OPENACTIVE_WAIT_POLICY="default")
+        assert policy["OMP_WAIT_POLICY"] == "default" and exported is None
+    finally:
+        for p in load:
+            p.kill()
+            p.wait()
+
+
+def test_the_run_records_its_wait_policy(tmp_path):
+    scene = openactive.Scene(model="pabp", n_x=8, n_y=8, steps=20, output_every=10,
+                             checkpoint_every=10, formats=["npz"])
+    with openactive.Simulation(scene, output=tmp_path / "run") as sim:
+        sim.run()
+    meta = json.loads((tmp_path / "run" / "metadata.json").read_text())
+    assert meta["omp_wait_policy"]["chosen_by"] in ("openactive", "user",
+                                                     "runtime already loaded")

@@ -41,9 +41,10 @@ OpenMP's default wait policy): at N = 108, the study's size, the threaded kernel
 slower (its parallel regions per step cost more than the step itself); it is faster from 1728
 cells (jtVM) and 432 (SPVM, whose per-vertex cos/sin parallelise well) at every larger N
 measured, up to 1.6x. The serial kernel has the helper thread that draws normals on the second
-core. Threads pay only when the cores are free: on a machine shared with other jobs, GNU
-OpenMP's spinning waits can make a step several times slower; ``OMP_WAIT_POLICY=PASSIVE`` (set
-before the first parallel call) avoids that, at a wake-up cost per parallel region.
+core. Threads pay only when the cores are free: on cores other jobs are using, GNU OpenMP's
+spinning waits can make a step several times slower, which is why ``import openactive`` sets
+``OMP_WAIT_POLICY=PASSIVE`` when it finds the cores busy
+(:func:`openactive.threads.choose_wait_policy`), at a wake-up cost per parallel region.
 """
 
 

@@ -59,6 +59,7 @@ def test_checkpoint_resume_equals_uninterrupted(tmp_path):
     whole.run()
     part = openactive.Simulation(small(), output=tmp_path / "b")
     part.run(170)  # ends with a checkpoint at step 170
+    part.close()  # the directory is locked until then
     # a crash between writing a segment and the checkpoint leaves a stale segment behind:
     stale = tmp_path / "b" / "frames" / "000099.npz"
     stale.write_bytes(b"stale")
@@ -100,6 +101,7 @@ def test_ctrl_c_leaves_a_resumable_directory(tmp_path, monkeypatch):
         sim.run()
     meta = json.loads((tmp_path / "b" / "metadata.json").read_text())
     assert meta["status"] == "interrupted"
+    sim.close()  # an interrupted Simulation keeps its lock (it could run on) until closed
     resumed = openactive.Simulation.resume(tmp_path / "b")
     assert resumed.state().step_count == 250
     resumed.run()
@@ -114,6 +116,9 @@ def test_blow_up_stops_with_message_and_keeps_last_checkpoint(tmp_path):
     sim = openactive.Simulation(scene, output=tmp_path / "r")
     with pytest.raises(SimulationError, match="blow-up"):
         sim.run()
+    # the failed Simulation is over: it refuses to run on and has let go of the directory
+    with pytest.raises(SimulationError, match="this Simulation stopped: .*Simulation.resume"):
+        sim.run(1)
     good = openactive.Simulation.resume(tmp_path / "r")
     pos = good.state().positions
     assert np.all(np.isfinite(pos)) and good.state().step_count < 100

@@ -21,8 +21,10 @@ def scene(**kw):
 def test_lattice_run_resume_and_analyze(tmp_path):
     whole = openactive.Simulation(scene(), output=tmp_path / "a")
     whole.run()
+    whole.close()
     part = openactive.Simulation(scene(), output=tmp_path / "b")
     part.run(130)
+    part.close()
     resumed = openactive.Simulation.resume(tmp_path / "b")
     resumed.run()
     np.testing.assert_array_equal(resumed.state().positions, whole.state().positions)

@@ -45,6 +45,7 @@ def test_jtvm_checkpoint_resume_equals_uninterrupted(tmp_path):
     whole.run()
     part = openactive.Simulation(scene(), output=tmp_path / "b")
     part.run(250)
+    part.close()
     resumed = openactive.Simulation.resume(tmp_path / "b")
     assert resumed.state().step_count == 250
     resumed.run()

@@ -172,7 +172,14 @@ class OpenMMDiskEngine(DiskEngineBase):
         raise NotImplementedError
 
     def set_positions(self, positions: np.ndarray) -> None:
-        """Set ``(N, 2)`` positions [length]."""
+        """Set ``(N, 2)`` positions [length], keeping the route's z (:meth:`_z`)."""
+        positions = finite_array("positions", positions, (self.n, 2))
+        xyz = np.column_stack([positions, self._z()])
+        self._claim()
+        self.context.setPositions(xyz)
+
+    def _z(self) -> np.ndarray:
+        """``(N,)`` what z holds between steps on this route."""
         raise NotImplementedError
 
     def set_angles(self, angles: np.ndarray) -> None:
@@ -232,12 +239,8 @@ class FusedDiskEngine(OpenMMDiskEngine):
     def angles(self) -> np.ndarray:
         return self._xyz()[:, 2].copy()
 
-    def set_positions(self, positions: np.ndarray) -> None:
-        positions = finite_array("positions", positions, (self.n, 2))
-        xyz = self._xyz()
-        xyz[:, :2] = positions
-        self._claim()
-        self.context.setPositions(xyz)
+    def _z(self) -> np.ndarray:
+        return self._xyz()[:, 2]  # theta
 
     def set_angles(self, angles: np.ndarray) -> None:
         angles = finite_array("angles", angles, (self.n,))
@@ -277,12 +280,8 @@ class KernelDiskEngine(OpenMMDiskEngine):
     def angles(self) -> np.ndarray:
         return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
 
-    def set_positions(self, positions: np.ndarray) -> None:
-        positions = finite_array("positions", positions, (self.n, 2))
-        xyz = np.zeros((self.n, 3))
-        xyz[:, :2] = positions
-        self._claim()
-        self.context.setPositions(xyz)
+    def _z(self) -> np.ndarray:
+        return np.zeros(self.n)
 
     def set_angles(self, angles: np.ndarray) -> None:
         angles = finite_array("angles", angles, (self.n,))
