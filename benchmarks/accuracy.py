@@ -1,4 +1,4 @@
-"""Speed against accuracy (issue 10 §1): the relative error of <u^2> and of <|u_q|^2> (smallest
+"""Speed against accuracy: the relative error of <u^2> and of <|u_q|^2> (smallest
 and a middle q) against an exact reference, versus wall seconds per (N x unit simulated time),
 for every model, integrator, route/platform and time step that runs on the CPU.
 
@@ -366,7 +366,7 @@ def recommended(data: dict, model: str, margin: float = 0.5) -> tuple[str, float
 
 def report(data: dict) -> None:
     lines = [
-        "## Speed against accuracy (`benchmarks/accuracy.py`, issue 10 §1)",
+        "## Speed against accuracy (`benchmarks/accuracy.py`)",
         "",
         f"{data['machine']}; shared machine (other jobs on the 2 cores), threads = 1, "
         f"`nice -n 10`; whole script {data['wall_s'] / 60:.1f} min"

@@ -1,6 +1,6 @@
 """Benchmark of the analysis layer at N = 16384 and 65536, each next to a baseline run in the
-same process (issue 3 targets for N = 65536 on 2 cores: S(q) to |q| = 5 <= 1 s, C(r) to L/2
-<= 5 s, psi_6 with neighbours <= 0.5 s on a crystal and on a liquid (issue 13.5), MSD of 1000
+same process (the targets for N = 65536 on 2 cores: S(q) to |q| = 5 <= 1 s, C(r) to L/2
+<= 5 s, psi_6 with neighbours <= 0.5 s on a crystal and on a liquid, MSD of 1000
 frames <= 2 s).
 
 Baselines: the direct O(N M) sum for S(q) and the direct O(N^2) pair sum for C(r) (NumPy,
@@ -277,14 +277,14 @@ def main(argv: list[str] | None = None) -> int:
 
     table = "\n".join(
         [
-            "## Analysis (issues 3, 13.5)",
+            "## Analysis",
             "",
             f"Machine: {machine()}; {n_threads()} threads for FFTW/finufft/Numba; 1-min load "
             f"average {load_start:.1f} at the start and {os.getloadavg()[0]:.1f} at the end "
             "(a load above 0 means other jobs shared the 2 cores, and the times of the "
             "parallel kernels grow with it). Times are medians [s] in one process; ratios = "
             "baseline / ours. Targets at N = 65536: S(q) <= 1 s, C(r) <= 5 s, psi_6 <= 0.5 s "
-            "on a crystal and on a liquid (issue 13.5), MSD of 1000 frames <= 2 s. psi_6 "
+            "on a crystal and on a liquid, MSD of 1000 frames <= 2 s. psi_6 "
             "runs a Numba half-plane-clipping Voronoi kernel; its baseline is the Qhull "
             "triangulation of a padded periodic copy it replaced (same neighbours).",
             "",

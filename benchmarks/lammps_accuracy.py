@@ -1,4 +1,4 @@
-"""Accuracy-normalised throughput of ABP, openactive vs LAMMPS (issue 13.3).
+"""Accuracy-normalised throughput of ABP, openactive vs LAMMPS.
 
 The figure a researcher needs: N x simulated time per wall second at <= 1 % error of <u^2>,
 ABP at f = 0.01 (linear regime), each engine at its best setting.
@@ -121,7 +121,7 @@ def main() -> None:
     label = {"euler": "openactive, Euler", "heun": "openactive, Heun",
              "lammps": "LAMMPS brownian/sphere"}
     lines = [
-        "## ABP: accuracy-normalised throughput, openactive vs LAMMPS (issue 13.3)",
+        "## ABP: accuracy-normalised throughput, openactive vs LAMMPS",
         "",
         f"`python benchmarks/lammps_accuracy.py --n-side {args.n_side}` on {machine()} "
         f"(shared: 1-min load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the "

@@ -11,7 +11,7 @@ LAMMPS runs with 2 MPI ranks or with 1 rank x 2 OpenMP threads, whichever is fas
     python benchmarks/particles.py [--sizes 1024 4096 16384 65536] [--repeats 5] [--threads 2]
         [--routes numba fused kernel] [--no-lammps]
 
-On the CPU the targets (issue 13.2) apply to the route ``route = "auto"`` picks there, ``numba``;
+On the CPU the targets apply to the route ``route = "auto"`` picks there, ``numba``;
 the ``fused`` route (the default before it) is measured in the same run, and the numba row's
 "vs fused" column is the ratio of the two rows' ratios to the baseline.
 """

@@ -1,4 +1,4 @@
-"""Where a step of the disk routes goes (issue 13.1), at N = 4096, 16384, 65536: the fused
+"""Where a step of the disk routes goes, at N = 4096, 16384, 65536: the fused
 route (OpenMM's CustomIntegrator around a Numba pass) and the numba route (no OpenMM).
 
 For ABP and pABP from the lattice (f = 0.1, dt = 0.01), each part timed on its own in one
@@ -272,7 +272,7 @@ def main() -> None:
     before = (f" `before`: the force pass of commit {args.before}, interleaved with today's, on "
               "the same state." if args.before else "")
     lines = [
-        "## Particles: where a fused-route step goes (issue 13.1)",
+        "## Particles: where a fused-route step goes",
         "",
         f"`python benchmarks/profile_particles.py` on {machine()}, {args.threads} threads "
         f"(Numba and OpenMM), least of {args.repeats} interleaved repeats, ms per step; ABP and "
@@ -311,7 +311,7 @@ def main() -> None:
     if rows:
         write_section("particles-profile", "\n".join(lines))
     numba_lines = [
-        "## Particles: where a numba-route step goes (issue 13.1)",
+        "## Particles: where a numba-route step goes",
         "",
         f"`python benchmarks/profile_particles.py` on {machine()}, {args.threads} threads, "
         f"least of {args.repeats} interleaved repeats, ms per step; ABP and pABP from the "

@@ -1,4 +1,4 @@
-"""The disk scenes' time step (issue 8): does Euler at dt = 0.1 measure what dt = 0.02 does,
+"""The disk scenes' time step: does Euler at dt = 0.1 measure what dt = 0.02 does,
 through melting, for the quantities the scenes report?
 
 The accuracy chart (``accuracy.py``) bounds the Euler error of <u^2> at O(f^2) (+0.04 % at
@@ -111,7 +111,7 @@ def compare(model: str, f: float, seeds: int, t_burn: float, t_sample: float) ->
 def report(data: dict) -> None:
     lines = [
         "## Disk scenes: Euler dt = 0.1 against dt = 0.02 through melting "
-        "(`benchmarks/scene_dt.py`, issue 8)", "",
+        "(`benchmarks/scene_dt.py`)", "",
         f"{data['machine']}; shared machine, threads = 1; {data['wall_s'] / 60:.1f} min. "
         f"N = 1024 from the lattice, tau = 25, f in the study's convention (pABP "
         f"force_prefactor = 0.5); burn-in {data['t_burn']:g}, then frames every {FRAME:g} for "

@@ -1,4 +1,4 @@
-"""The stability map (issue 10 §2): where each method stops being trustworthy.
+"""The stability map: where each method stops being trustworthy.
 
 1. **Failure dt** per model, integrator and f: bisection (6 halvings between 0.5 and 1.5 x the
    linear bound ``stability.max_stable_dt``) on 2000-step runs from the lattice, N = 256 disks
@@ -274,7 +274,7 @@ def _fail_time(row: dict) -> str:
 
 
 def report(data: dict) -> None:
-    lines = ["## Stability map (`benchmarks/stability.py`, issue 10 §2)", "",
+    lines = ["## Stability map (`benchmarks/stability.py`)", "",
              f"{data['machine']}; shared machine, threads = 1; {data['wall_s'] / 60:.1f} min"
              + (" (--quick: smoke-test sizes, not results)" if data["quick"] else "") + ".",
              "", "Failure time step (2000-step runs from the lattice, bisection): dt_fail / "

@@ -1,4 +1,4 @@
-"""Cross-validation of ABP against LAMMPS (issue 9 §2): the same scene in both engines.
+"""Cross-validation of ABP against LAMMPS: the same scene in both engines.
 
 The ABP scene of SPEC §1 (f = 0.05, tau = 25, phi = 1, dt = 0.01; N = 4096 by default) is run
 by openactive (fused route) and by LAMMPS (``benchmarks/lammps_abp.py``: ``brownian/sphere`` +
@@ -154,7 +154,7 @@ def main() -> None:
               f"chi^2/dof {np.mean(z**2):.2f}", flush=True)
     rate = {k: n * steps * args.seeds / w for k, w in walls.items()}
     lines = [
-        "## ABP: openactive vs LAMMPS (issue 9 §2)",
+        "## ABP: openactive vs LAMMPS",
         "",
         f"`python benchmarks/validate_lammps.py --n-side {args.n_side} --seeds {args.seeds} "
         f"--duration {args.duration:g}` on {machine()}; LAMMPS {lammps_abp.version()} (PyPI), "

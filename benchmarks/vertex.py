@@ -1,4 +1,4 @@
-"""Benchmark of the vertex-model engine: serial vs threaded kernels at every N (issue 13.4).
+"""Benchmark of the vertex-model engine: serial vs threaded kernels at every N.
 
 Runs :class:`openactive.vertex.engine.VertexEngine` (Euler, dt = 0.01, f = 0.05, tau = 5,
 T1 checks on every step, mean force removed) for jtVM and SPVM at N = 108 (the study's size)
@@ -7,7 +7,7 @@ bit-identical results), and reports which one the engine picks by itself
 (``parallel=None``: threaded from ``PARALLEL_MIN_CELLS`` cells up) and the crossover the
 measurement suggests. Baseline: a vectorised NumPy implementation of the jtVM step (fixed
 hexagonal topology, no T1 checks: a lower bound on its real cost), checked against the engine
-before timing. Target (issue 13.4): >= 6e6 cell-steps/s at N = 108 and N = 16384 on 2 cores.
+before timing. Target: >= 6e6 cell-steps/s at N = 108 and N = 16384 on 2 cores.
 
 The engine draws the next block's normals (NumPy's PCG64, one stream) on a helper thread while
 the kernel runs. OpenMP's wait policy is whatever the environment exports (libgomp's default,

@@ -1,4 +1,4 @@
-"""Never lose or mix a run (issue 12): Ctrl-C at random moments, concurrent processes, files the
+"""Never lose or mix a run: Ctrl-C at random moments, concurrent processes, files the
 user owns, corrupt or inconsistent directories, disk and path errors, input that is accepted
 but not meant, determinism.
 
@@ -322,7 +322,7 @@ def test_same_seed_is_bit_identical_where_documented(keys) -> None:
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-# ------------------------------------------------------------------ guards (issue 10.3)
+# ------------------------------------------------------------------ guards
 @pytest.mark.parametrize("model", ["pabp", "abp", "jtvm", "spvm"])
 def test_a_dt_above_the_stability_bound_is_refused_before_any_work(model, tmp_path) -> None:
     from openactive.stability import max_stable_dt

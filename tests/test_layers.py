@@ -1,4 +1,4 @@
-"""Data flows one way (issue 11, docs/architecture.md): scene -> engine -> run -> trajectory ->
+"""Data flows one way (docs/architecture.md): scene -> engine -> run -> trajectory ->
 analysis -> figures. Read every module's imports (its AST, so nothing is executed) and check
 that no layer reaches back up the chain."""
 
@@ -84,3 +84,28 @@ def test_no_module_imports_a_layer_above_it(path: Path) -> None:
                    if (imp == b or imp.startswith(b + ".")) and not
                    (imp == "openactive.run_directory" or imp in GROUND or imp == "openactive"))
     assert not wrong, f"{name} imports {wrong}, a layer above it"
+
+
+def test_no_file_of_the_project_cites_an_issue_number():
+    """Users cannot open the project's issues: files say what the code does instead."""
+    import re
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    listed = subprocess.run(["git", "ls-files"], cwd=root, capture_output=True, text=True)
+    if listed.returncode != 0:
+        pytest.skip("not a git checkout")
+    pattern = re.compile(r"\bissues? [0-9]+(\.[0-9]+)?\b", re.IGNORECASE)
+    cited = []
+    for name in listed.stdout.split():
+        path = root / name
+        if path.suffix not in (".py", ".md", ".toml", ".sh", ".txt", ".json", ".cff", ""):
+            continue
+        try:
+            text = path.read_text()
+        except (UnicodeDecodeError, OSError):
+            continue
+        cited += [f"{name}:{i}" for i, line in enumerate(text.splitlines(), 1)
+                  if pattern.search(line)]
+    assert not cited, f"issue numbers cited in {cited[:10]}"

@@ -1,4 +1,4 @@
-"""Scenes per model (issue 11.3) and their input checks (issue 12): every key's range, keys of
+"""Scenes per model and their input checks: every key's range, keys of
 other models, unknown keys, NumPy scalars, assignment, files."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Build ``examples/results/summary.json`` (issue 8 §3) from the committed scene summaries in
+"""Build ``examples/results/summary.json`` from the committed scene summaries in
 ``examples/results/runs/<scene>.json`` (written by ``examples/<scene>/run.py --publish``).
 
     python examples/results/make_summary.py
@@ -21,7 +21,7 @@ the runs and their analyses, one core each, summed over the parts used) and from
   pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05, with
   ``sq_exponent_linear_response``: the fit-free linear response's over the same shells;
 
-- ``beyond_the_study`` (issue 8 §4): the small-q exponent of S(q) of jtVM and SPVM at
+- ``beyond_the_study``: the small-q exponent of S(q) of jtVM and SPVM at
   N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
   next to the fit-free linear response's exponent over the same shells
   (``examples/sq_over_f2/small_q_exponent.py``), copied from their JSONs;
@@ -171,7 +171,7 @@ def _slope(fit: dict) -> dict:
 
 
 def beyond() -> dict:
-    """Issue 8 §4, from the JSONs its scripts commit: the small-q exponent of S(q) of the
+    """Beyond the study, from the JSONs its scripts commit: the small-q exponent of S(q) of the
     vertex models at N = 16384 (``examples/sq_tissue/sq_tissue.json``) and of pABP against
     its fit-free linear response at larger N and smaller f
     (``examples/sq_over_f2/small_q_exponent_cases.json``), and the finite-run bias of

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Run the paper preset of the study's scenes (issue 8 §3) on this machine, one part at a time,
+# Run the paper preset of the study's scenes on this machine, one part at a time,
 # cheapest first, each part a sweep on a LocalCluster of one single-threaded worker per core:
 #
 #     bash examples/results/paper_queue.sh [PART ...]     # default: the whole queue below

@@ -1,4 +1,4 @@
-r"""Issue 8 §4: does pABP's S(q) go as q^2 at the smallest q (SPEC), or as q^4 like the linear
+r"""Beyond the study: does pABP's S(q) go as q^2 at the smallest q (SPEC), or as q^4 like the linear
 theory below q ~ 1/xi? Runs the pABP solid (tau = 25) on n x n disks for a few seeds, long
 enough for the slowest mode to relax many times, and compares the measured S(q) shell by shell
 with the fit-free linear response (``theory.DiskLinearResponse``, no fitted constant) on the

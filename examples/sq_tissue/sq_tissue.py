@@ -1,4 +1,4 @@
-"""Issue 8 §4: is the vertex model hyperuniform (S ~ q^2) at N = 16384 cells?
+"""Beyond the study: is the vertex model hyperuniform (S ~ q^2) at N = 16384 cells?
 
 Runs jtVM (pair-wise junction tensions) and SPVM (particle-wise self-propelled vertices) on
 128 x 128 cells at the study's f = 0.02, tau = 5 (SPVM with the study's D_r = 1/tau), measures

@@ -416,7 +416,7 @@ def test_analyse_only_names_the_unfinished_points_and_runs_nothing(tmp_path, mon
 
 def test_results_summary_is_rebuilt_from_the_committed_runs():
     """``examples/results/summary.json`` is what make_summary.py builds from runs/*.json (no
-    number typed in), in the form of issue 8 §3, each entry with its provenance."""
+    number typed in), each entry with its provenance."""
     make = importlib.import_module("results.make_summary")
     built = make.build()
     committed = json.loads((EXAMPLES / "results" / "summary.json").read_text())

@@ -1,4 +1,4 @@
-"""The ``numba`` route (issue 13.2): the disk models stepped by Numba kernels alone.
+"""The ``numba`` route: the disk models stepped by Numba kernels alone.
 
 Checked against independent references: one step against the direct O(N^2) pair sum and the
 Generator's own draws (exact to rounding), the step's force pass against the direct sum after

@@ -94,7 +94,7 @@ def test_parallel_kernel_at_large_n_matches_tree_reference(model):
     assert rel(sim.active_forces(), A_ref) <= 1e-12
 
 
-# --- the Verlet list of the fused pass (issue 13) ------------------------------------------------
+# --- the Verlet list of the fused pass ------------------------------------------------
 
 
 def moving_force(model: str, f: float = 0.1, n_x: int = 10, n_y: int = 10, seed: int = 11):

@@ -1,6 +1,6 @@
 """analyze_run on a weakly driven solid of every model, run through ``openactive.Simulation``:
 the default q_max comes from the run's lattice, so q0 is found at its first Bragg peak and both
-Psi_6 and Psi_q0 see the crystal (issue 8: a fixed q_max = 5 missed the tissues' peak at 6.75
+Psi_6 and Psi_q0 see the crystal (a fixed q_max = 5 missed the tissues' peak at 6.75
 and the harmonic lattice's at 7.26)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The pipeline draws tissues as tissues (issue 14.2): snapshots and movie get each frame's
+"""The pipeline draws tissues as tissues: snapshots and movie get each frame's
 vertices and cells, and the T1 sites since the previous frame."""
 
 from __future__ import annotations

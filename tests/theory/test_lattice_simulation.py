@@ -1,4 +1,4 @@
-"""model = "lattice" on the Scene / Simulation / CLI surface (issue 5, point 2)."""
+"""model = "lattice" on the Scene / Simulation / CLI surface."""
 
 from __future__ import annotations
 

@@ -136,7 +136,7 @@ def test_vertex_noise_and_centroid_maps_match_direct_sums():
 def test_vertex_response_properties():
     jt = theory.VertexLinearResponse(12, 12, 1e-4, 5.0, "jtvm")
     B, mu = jt.elastic_moduli()
-    assert 1e-3 < mu < 5e-3 and B > 1.0  # barely rigid at s0 = 3.72 (SPEC §2, issue 5)
+    assert 1e-3 < mu < 5e-3 and B > 1.0  # barely rigid at s0 = 3.72 (SPEC §2)
     evals = np.linalg.eigvalsh(jt.dynamical_matrix(jt.wavevectors.reshape(-1, 2)[1:]))
     assert evals.min() > 0
     # jtVM (pair-wise) saturates with N, SPVM (particle-wise) grows

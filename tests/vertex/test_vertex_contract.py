@@ -1,4 +1,4 @@
-"""VertexEngine against the engine contract of openactive/engine.py (issue 11 point 2)."""
+"""VertexEngine against the engine contract of openactive/engine.py."""
 
 from __future__ import annotations
 

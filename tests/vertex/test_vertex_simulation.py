@@ -1,4 +1,4 @@
-"""jtVM and SPVM on the Scene / Simulation / CLI surface (issue 4, point 4)."""
+"""jtVM and SPVM on the Scene / Simulation / CLI surface."""
 
 from __future__ import annotations
 
