@@ -222,7 +222,7 @@ class Simulation:
                             self._write_metadata(status)
                 finally:
                     if self._failed is not None:  # ... unless the run failed: it is over
-                        self._release()
+                        self.directory.unlock()
 
     def _next_stop(self, now: int) -> int:
         """The next step at which a writer or the checkpoint is due (chunks end there)."""
@@ -312,7 +312,7 @@ class Simulation:
         for w in self.writers:
             w.close()
         if self.directory is not None:
-            self._release()
+            self.directory.unlock()
 
     def __enter__(self) -> Simulation:
         return self
@@ -400,7 +400,7 @@ class Simulation:
             directory.truncate(self._segments)
         self.directory = directory
         # the lock is the Simulation's: released by close(), or when the object is collected
-        self._release = weakref.finalize(self, directory.unlock)
+        weakref.finalize(self, directory.unlock)
         self.writers = self._default_writers(directory) + self.writers
         for w in self.writers:
             w.truncate(self._segments)

@@ -441,3 +441,16 @@ def test_a_collected_simulation_releases_its_lock(tmp_path):
     gc.collect()
     with openactive.Simulation.resume(out) as again:
         assert again.engine.step_count == 100
+
+
+def test_a_closed_simulation_that_runs_again_holds_the_lock_until_closed_again(tmp_path):
+    out = tmp_path / "run"
+    sim = openactive.Simulation(_small_run_scene(), output=out)
+    sim.run(100)
+    sim.close()
+    sim.run(100)  # takes the lock again
+    with pytest.raises(SimulationError, match="in use by another openactive process"):
+        openactive.Simulation.resume(out)
+    sim.close()
+    with openactive.Simulation.resume(out) as again:
+        assert again.engine.step_count == 200
