@@ -47,7 +47,7 @@ from _results import machine, write_section  # noqa: E402
 import openactive  # noqa: E402
 from openactive import stability, theory  # noqa: E402
 from openactive.analysis.spectrum import lattice_modes  # noqa: E402
-from openactive.parameters import DISK_MODELS, VERTEX_MODELS  # noqa: E402
+from openactive.theory import DISK_MODELS, VERTEX_MODELS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE = ROOT / "docs" / "speed_accuracy.png"

@@ -5,7 +5,7 @@
 Times the same grid on a LocalCluster of 2 single-threaded workers (2 runs side by side, 1
 thread each) and of 1 worker whose runs use 2 threads, interleaved, median of the repeats; and
 one run's throughput on one core per model (the cost estimate of ``openactive sweep
---dry-run``, ``openactive.sweep.spec.THROUGHPUT``). Writes the ``sweep`` section of RESULTS.md.
+--dry-run``, the model families' ``throughput``). Writes the ``sweep`` section of RESULTS.md.
 """
 
 from __future__ import annotations
@@ -134,7 +134,7 @@ def main() -> None:
         "per run.",
         "",
         "One run's throughput on one thread, the basis of `openactive sweep --dry-run`'s "
-        "estimate (`openactive.sweep.spec.THROUGHPUT`):",
+        "estimate (the model families' `throughput`, `openactive.registry`):",
         "",
         *rate_rows,
     ])

@@ -1,24 +1,24 @@
 """The engine contract: what :class:`~openactive.Simulation` needs of a model, and the registry
 from model name to engine class.
 
-An engine owns one model's state and dynamics: OpenMM disks (:mod:`openactive.particles`), the
-Numba vertex tissue (:mod:`openactive.vertex`) or the exact harmonic lattice
-(:mod:`openactive.lattice`). ``Simulation`` drives every engine through :class:`Engine` alone and
-never asks which model it runs (the idea of OpenMM's ``Platform``: one contract, many
-implementations, chosen by name). Adding a model means writing one class that satisfies
-:class:`Engine`, declaring its scene keys in :mod:`openactive.parameters`, and one
-:func:`register` line below.
+An engine owns one model's state and dynamics on one route: the disks (:mod:`openactive.particles`:
+Numba, or OpenMM under ``particles/openmm/``), the Numba vertex tissue (:mod:`openactive.vertex`)
+or the exact harmonic lattice (:mod:`openactive.lattice`). ``Simulation`` drives every engine
+through :class:`Engine` alone and never asks which model it runs (the idea of OpenMM's
+``Platform``: one contract, many implementations, chosen by name). Which class runs a
+``(model, route)`` is declared by the model's family (:mod:`openactive.registry`) and resolved
+once, by :func:`engine_class`. Adding an engine means writing one class that satisfies
+:class:`Engine` and naming it in its family's ``engines``.
 """
 
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from openactive.parameters import DISK_MODELS, LATTICE_MODELS, VERTEX_MODELS
+from openactive.registry import families, family
 
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.frame import Frame
@@ -87,68 +87,29 @@ class Engine(Protocol):
         merged into ``metadata.json``."""
 
 
-@dataclass(frozen=True)
-class EngineEntry:
-    """One registry row: the engine class of some models on one route (None for models with
-    a single engine), by where it lives: imported only when a scene of that model and route is
-    built, so OpenMM is imported only by the OpenMM routes."""
-
-    models: tuple[str, ...]
-    target: str  # "package.module:ClassName"
-    route: str | None = None
-
-    def load(self) -> type:
-        return _load(self.target)
+def engine_key(scene: Scene) -> tuple[str, str | None]:
+    """``(model, route)`` of a validated scene: the route its family picks (None where the
+    family has one engine)."""
+    return scene.model, family(scene.model).route(scene)
 
 
-def _load(target: str):
+def engine_class(model: str, route: str | None = None) -> type:
+    """The engine class that the family of ``model`` declares for ``route``, imported now (so
+    OpenMM is imported only by the OpenMM routes); a ValueError lists what is declared."""
+    try:
+        target = family(model).engines[route]
+    except (KeyError, ValueError):
+        known = ", ".join(f"{m}/{r}" if r else m for m, r in _declared())
+        raise ValueError(f"model {model!r} on route {route!r} has no engine; known: "
+                         f"{known}") from None
     module, _, name = target.partition(":")
     return getattr(importlib.import_module(module), name)
 
 
-_REGISTRY: dict[tuple[str, str | None], EngineEntry] = {}
-#: model -> "module:function" that gives a scene's route (models with several engines)
-_ROUTERS: dict[str, str] = {}
-
-
-def register(models: tuple[str, ...], target: str, route: str | None = None) -> None:
-    """Make ``target`` ("module:Class") the engine of each model in ``models`` on ``route``."""
-    entry = EngineEntry(tuple(models), target, route)
-    for name in models:
-        _REGISTRY[(name, route)] = entry
-
-
-def register_router(models: tuple[str, ...], target: str) -> None:
-    """Make ``target`` ("module:function", Scene -> route name) pick the route of each model
-    in ``models`` (as OpenMM picks a Platform: once, when the engine is built)."""
-    for name in models:
-        _ROUTERS[name] = target
-
-
-def engine_key(scene: Scene) -> tuple[str, str | None]:
-    """``(model, route)`` of a validated scene: the route its model's router picks, or None."""
-    router = _ROUTERS.get(scene.model)
-    return scene.model, (_load(router)(scene) if router is not None else None)
-
-
-def engine_class(model: str, route: str | None = None) -> type:
-    """The engine class registered for ``model`` on ``route`` (a ValueError lists what is)."""
-    try:
-        return _REGISTRY[(model, route)].load()
-    except KeyError:
-        known = ", ".join(f"{m}/{r}" if r else m for m, r in _REGISTRY)
-        raise ValueError(f"model {model!r} on route {route!r} has no engine; known: "
-                         f"{known}") from None
+def _declared() -> list[tuple[str, str | None]]:
+    return [(m, r) for fam in families() for m in fam.models for r in fam.engines]
 
 
 def models() -> tuple[str, ...]:
-    """Every registered model name."""
-    return tuple(dict.fromkeys(model for model, _ in _REGISTRY))
-
-
-register(DISK_MODELS, "openactive.particles.numba_engine:NumbaDiskEngine", "numba")
-register(DISK_MODELS, "openactive.particles.openmm.engine:FusedDiskEngine", "fused")
-register(DISK_MODELS, "openactive.particles.openmm.engine:KernelDiskEngine", "kernel")
-register_router(DISK_MODELS, "openactive.particles.model:choose_route")
-register(VERTEX_MODELS, "openactive.vertex.engine:VertexEngine")
-register(LATTICE_MODELS, "openactive.lattice.engine:LatticeEngine")
+    """Every model with an engine."""
+    return tuple(dict.fromkeys(m for m, _ in _declared()))

@@ -1,8 +1,9 @@
 """Scene: the parameters of one run, read from TOML or keyword arguments, validated, nothing else.
 
 A scene is a flat TOML table (or keyword arguments of :class:`Scene`). It holds exactly the keys
-of its model, declared in :mod:`openactive.parameters` (which is also where their defaults,
-ranges and units are documented): a key of another model, an unknown key, or a bad value is a
+of its model, declared by its family beside its engines and assembled by
+:mod:`openactive.registry` (:func:`~openactive.registry.key_table` documents their defaults,
+ranges and units): a key of another model, an unknown key, or a bad value is a
 :class:`~openactive.SceneError` naming the key, before any work starts. Assigning a key after
 construction is validated the same way.
 
@@ -20,20 +21,22 @@ from typing import Any
 
 import tomli_w
 
-from openactive import parameters, toml
+from openactive import keys as scene_keys
+from openactive import registry, toml
 from openactive.errors import SceneError
+from openactive.units import default_D_r
 
-MODELS = parameters.MODELS
 DEFAULT_STEPS = 1000
 
 
 class Scene:
-    """All parameters of one run (reduced units; keys and ranges: :mod:`openactive.parameters`,
-    or the README's key table).
+    """All parameters of one run (reduced units; keys and ranges: the README's key table,
+    :func:`openactive.registry.key_table`).
 
     Args:
-        model: ``"abp"`` | ``"pabp"`` (disks, OpenMM), ``"jtvm"`` | ``"spvm"`` (vertex, Numba),
-            ``"lattice"`` (exact harmonic lattice); default ``"pabp"``.
+        model: ``"pabp"`` | ``"abp"`` (disks), ``"jtvm"`` | ``"spvm"`` (vertex tissue),
+            ``"lattice"`` (exact harmonic lattice); None (default) is the ``model`` key's
+            default, ``"pabp"``.
         **keys: any keys of that model; the others take their declared defaults.
 
     Example:
@@ -47,9 +50,10 @@ class Scene:
 
     __slots__ = ("_values", "_given")
 
-    def __init__(self, model: str = "pabp", **keys: Any) -> None:
-        model = parameters.COMMON[0].check(model)
-        declared = parameters.keys_of(model)
+    def __init__(self, model: str | None = None, **keys: Any) -> None:
+        model = registry.model_key().check(registry.model_key().default if model is None
+                                           else model)
+        declared = registry.keys_of(model)
         _refuse_unknown(model, keys, declared)
         values = {name: p.default for name, p in declared.items()}
         values["model"] = model
@@ -66,7 +70,7 @@ class Scene:
         values = object.__getattribute__(self, "_values")
         if name in values:
             return values[name]
-        users = parameters.models_using(name)
+        users = registry.models_using(name)
         if users:
             raise AttributeError(f"scene key {name!r} is not a key of model "
                                  f"{values['model']!r} (it is used by {', '.join(users)})")
@@ -76,7 +80,7 @@ class Scene:
         """Assigning a key validates it (and the keys that depend on it) like the constructor."""
         if name == "model":
             raise SceneError("scene key 'model' cannot be changed; build a new Scene")
-        declared = parameters.keys_of(self._values["model"])
+        declared = registry.keys_of(self._values["model"])
         _refuse_unknown(self._values["model"], {name: value}, declared)
         values = dict(self._values)
         values[name] = declared[name].check(value)
@@ -113,7 +117,7 @@ class Scene:
     def D_r_value(self) -> float:
         """D_r with the default 1/(2 tau) filled in [1/time] (disks, SPVM)."""
         D_r = self._values.get("D_r")
-        return float(D_r) if D_r is not None else 1.0 / (2.0 * self.tau)
+        return float(D_r) if D_r is not None else default_D_r(self.tau)
 
     @property
     def total_steps(self) -> int:
@@ -187,15 +191,14 @@ class Scene:
     def from_dict(cls, data: dict[str, Any]) -> Scene:
         """Build a scene from a plain dict (unknown keys are refused by name)."""
         data = dict(data)
-        model = data.pop("model", "pabp")
-        return cls(model, **data)
+        return cls(data.pop("model", None), **data)
 
     def replace(self, **changes: Any) -> Scene:
         """A copy with some keys changed (validated again). Changing ``model`` keeps only the
         given keys that the new model has."""
         data = self.to_dict()
         if "model" in changes and changes["model"] != self.model:
-            keep = parameters.keys_of(parameters.COMMON[0].check(changes["model"]))
+            keep = registry.keys_of(registry.model_key().check(changes["model"]))
             data = {k: v for k, v in data.items() if k in keep}
         data.update(changes)
         return Scene.from_dict(data)
@@ -205,7 +208,7 @@ def _refuse_unknown(model: str, keys: dict[str, Any], declared: dict) -> None:
     for name in keys:
         if name in declared:
             continue
-        users = parameters.models_using(name)
+        users = registry.models_using(name)
         if users:
             raise SceneError(f"scene key {name!r} is not a key of model {model!r} (it is used "
                              f"by {', '.join(users)})")
@@ -217,9 +220,9 @@ def _refuse_unknown(model: str, keys: dict[str, Any], declared: dict) -> None:
 
 def _cross_check(v: dict[str, Any]) -> None:
     """Checks between keys (each key's own range is checked by its declaration)."""
-    if v["n_x"] * v["n_y"] > parameters.MAX_SITES:
+    if v["n_x"] * v["n_y"] > scene_keys.MAX_SITES:
         raise SceneError(f"scene keys 'n_x' * 'n_y' = {v['n_x'] * v['n_y']} exceeds the "
-                         f"largest supported N = {parameters.MAX_SITES}")
+                         f"largest supported N = {scene_keys.MAX_SITES}")
     if v["steps"] is not None and v["duration"] is not None:
         raise SceneError("scene keys 'steps' and 'duration' are both set; give only one")
     if v["duration"] is not None and round(v["duration"] / v["dt"]) < 1:
@@ -228,23 +231,4 @@ def _cross_check(v: dict[str, Any]) -> None:
     if v["checkpoint_every"] % v["output_every"]:
         raise SceneError(f"scene key 'checkpoint_every' = {v['checkpoint_every']} must be a "
                          f"multiple of 'output_every' = {v['output_every']}")
-    if "platform" in v:
-        precision, platform = v["precision"], v["platform"]
-        if v["route"] == "numba" and (platform != "CPU" or precision is not None):
-            raise SceneError(f"scene key 'route' = 'numba' runs float64 Numba kernels on the "
-                             f"CPU without OpenMM: leave 'platform' = 'CPU' (now {platform!r}) "
-                             f"and 'precision' unset (now {precision!r})")
-        if precision is not None and platform == "Reference" and precision != "double":
-            raise SceneError(f"scene key 'precision' = {precision!r}: the Reference platform "
-                             "is always 'double'")
-        if precision in ("single", "double") and platform == "CPU":
-            raise SceneError(f"scene key 'precision' = {precision!r} is not available on the "
-                             "CPU platform (its kernels are 'mixed', the fused route double); "
-                             "leave it unset, or use platform = 'Reference' for double")
-    if "t1_length" in v:
-        if v["t1_length"] <= v["t1_threshold"]:
-            raise SceneError(f"scene key 't1_length' = {v['t1_length']} must exceed "
-                             f"'t1_threshold' = {v['t1_threshold']} (else T1s repeat at once)")
-        if v["t1_length"] > v["A0"] ** 0.5:
-            raise SceneError(f"scene key 't1_length' = {v['t1_length']} must be <= sqrt(A0) = "
-                             f"{v['A0'] ** 0.5:g}")
+    registry.family(v["model"]).cross_check(v)

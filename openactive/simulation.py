@@ -61,17 +61,16 @@ def check_time_step(scene: Scene) -> None:
     (:func:`openactive.stability.max_stable_dt`), unless ``allow_unstable_dt = true``."""
     if scene.allow_unstable_dt:
         return
+    from openactive.registry import family
     from openactive.stability import scene_max_stable_dt
 
     dt_max = scene_max_stable_dt(scene)
     if scene.dt >= dt_max:
+        fam = family(scene.model)
         raise SceneError(
             f"scene key 'dt' = {scene.dt} is at or above the linear stability bound dt_max = "
             f"{dt_max:.4g} of the explicit integrators (2 zeta / lambda_max of the Hessian at "
-            f"the initial {'tiling' if 's0' in scene.keys() else 'lattice'}): "
-            + ("the mesh would invert" if "s0" in scene.keys() else
-               "the crystal would lock into a period-2 oscillation with <u^2> ~30x too large, "
-               "which no NaN check catches")
+            f"the initial {fam.initial_state}): {fam.instability()}"
             + f". Use dt <= {0.5 * dt_max:.3g} (docs/stability.md gives the error at each dt), "
             "or set allow_unstable_dt = true to run it anyway")
 

@@ -13,7 +13,7 @@ and both are stable (|a| < 1) exactly for 0 < x < 2, so for both schemes
     dt < dt_max = 2 zeta / lambda_max,      lambda_max = max_q max eig D(q).
 
 The noise does not change this bound (it is additive at linear order); the exact harmonic
-lattice (``model = "lattice"``) is integrated exactly and has none. Nonlinear terms (the
+lattice is integrated exactly and has none. Nonlinear terms (the
 fluctuating pre-stress, pABP's position-dependent beta) shift the measured blow-up dt by a few
 per cent at most in the solid (``tests/test_stability.py``, ``docs/stability.md``).
 
@@ -40,9 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from openactive.crystal import lattice_spacing
-from openactive.parameters import DISK_MODELS, LATTICE_MODELS, VERTEX_MODELS
-from openactive.theory import DiskLinearResponse, VertexLinearResponse, pabp_kernel
+from openactive.registry import family
 
 __all__ = [
     "SCHEMES",
@@ -56,7 +54,6 @@ __all__ = [
 ]
 
 SCHEMES = ("euler", "heun")
-EXACT_MODELS = LATTICE_MODELS
 #: Brillouin-zone grid used when no lattice shape is given (it contains the M and K points,
 #: where the disk and vertex Hessians peak).
 _GRID = 48
@@ -75,45 +72,34 @@ def amplification(x: np.ndarray | float, scheme: str = "euler") -> np.ndarray:
 
 
 def hessian_max_eigenvalue(model: str, *, n_x: int | None = None, n_y: int | None = None,
-                           phi: float = 1.0, D: float = 2.0, k: float = 1.0,
-                           pair_energy: float = 0.5, s0: float = 3.72, A0: float = 1.0) -> float:
+                           **params: Any) -> float:
     """Largest eigenvalue of the Hessian of U at the initial lattice/tiling [energy/length^2].
 
     Over the modes of the ``n_x x n_y`` lattice when both are given (exact for that N), else
-    over a 48 x 48 Brillouin-zone grid (the supremum over all N, to < 1e-3 relative).
-    0 for a disk lattice without contacts (a >= D). Disks: per-pair energy ``c k (D - r)^2``
-    (bond stiffness U'' = 2 c k). Vertex models: the hexagonal tiling at shape index s0.
+    over a 48 x 48 Brillouin-zone grid (the supremum over all N, to < 1e-3 relative). The
+    Hessian is the model family's (:meth:`openactive.registry.ModelFamily.stiffness`, whose
+    keyword arguments ``params`` are: disks ``phi``, ``D``, ``k``, ``pair_energy``, per-pair
+    energy ``c k (D - r)^2``; vertex models ``s0``, ``k``, ``A0``). 0 for a disk lattice
+    without contacts (a >= D).
     """
     nx, ny = (n_x, n_y) if n_x is not None and n_y is not None else (_GRID, _GRID)
-    if model in DISK_MODELS:
-        a = lattice_spacing(phi, D)
-        if a >= D:
-            return 0.0
-        response = DiskLinearResponse(nx, ny, 0.0, 1.0, model, phi, D=D, k=2.0 * pair_energy * k)
-    elif model in VERTEX_MODELS:
-        response = VertexLinearResponse(nx, ny, 0.0, 1.0, model, s0, k=k, A0=A0)
-    else:
-        raise ValueError(f"model must be one of {DISK_MODELS + VERTEX_MODELS} (the exact "
-                         f"'lattice' has no time-step bound), got {model!r}")
+    response = family(model).stiffness(model, nx, ny, **params)
+    if response is None:
+        return 0.0
     q = response.wavevectors.reshape(-1, 2)[1:]
     return float(np.linalg.eigvalsh(response.dynamical_matrix(q)).max())
 
 
 def max_stable_dt(model: str, *, integrator: str = "euler", n_x: int | None = None,
-                  n_y: int | None = None, phi: float = 1.0, D: float = 2.0, k: float = 1.0,
-                  zeta: float = 1.0, pair_energy: float = 0.5, s0: float = 3.72,
-                  A0: float = 1.0) -> float:
+                  n_y: int | None = None, zeta: float = 1.0, **params: Any) -> float:
     """Linear stability bound of the explicit integrators, ``2 zeta / lambda_max`` [time].
 
     Args:
-        model: ``"abp"``, ``"pabp"`` (disk crystal), ``"jtvm"``, ``"spvm"`` (hexagonal tiling)
-            or ``"lattice"`` (exact integration: returns ``inf``).
+        model: a model name; a model integrated exactly (``"lattice"``) gives ``inf``.
         integrator: ``"euler"`` or ``"heun"`` (the same bound, see the module docstring).
         n_x, n_y: lattice shape (optional; without them the bound holds for every N).
-        phi, D, k, pair_energy: disk packing fraction, diameter [length], stiffness
-            [energy/length^2] and per-pair energy prefactor c.
         zeta: friction [energy time/length^2].
-        s0, A0: vertex shape index and preferred area [length^2] (k is the vertex stiffness).
+        **params: the model's stiffness parameters (:func:`hessian_max_eigenvalue`).
 
     Returns:
         dt_max [time]; ``inf`` where the Hessian has no positive eigenvalue or the model is
@@ -124,22 +110,22 @@ def max_stable_dt(model: str, *, integrator: str = "euler", n_x: int | None = No
         0.339
     """
     _scheme(integrator)
-    if model in EXACT_MODELS:
+    if family(model).exact:
         return math.inf
     if not (zeta > 0 and math.isfinite(zeta)):
         raise ValueError(f"zeta must be a finite number > 0, got {zeta!r}")
-    lam = hessian_max_eigenvalue(model, n_x=n_x, n_y=n_y, phi=phi, D=D, k=k,
-                                 pair_energy=pair_energy, s0=s0, A0=A0)
+    lam = hessian_max_eigenvalue(model, n_x=n_x, n_y=n_y, **params)
     return math.inf if lam <= 0 else 2.0 * zeta / lam
 
 
 def scene_max_stable_dt(scene: Any) -> float:
-    """:func:`max_stable_dt` of an :class:`openactive.Scene` (the keys its model has)."""
-    names = ("phi", "D", "k", "zeta", "pair_energy", "s0", "A0")
-    keys = set(scene.keys())
-    kw = {name: getattr(scene, name) for name in names if name in keys}
-    integrator = scene.integrator if "integrator" in keys else "euler"
-    return max_stable_dt(scene.model, integrator=integrator, n_x=scene.n_x, n_y=scene.n_y, **kw)
+    """:func:`max_stable_dt` of an :class:`openactive.Scene` (its family's stiffness keys)."""
+    fam = family(scene.model)
+    if fam.exact:
+        return math.inf
+    integrator = scene.integrator if "integrator" in scene.keys() else "euler"
+    return max_stable_dt(scene.model, integrator=integrator, n_x=scene.n_x, n_y=scene.n_y,
+                         zeta=scene.zeta, **fam.stiffness_params(scene))
 
 
 def _scheme(scheme: str) -> None:
@@ -204,22 +190,7 @@ def discrete_covariance(Dq: np.ndarray, C: np.ndarray, nu: float, dt: float,
     return V @ (Ct * W) @ Vh
 
 
-def _mode_terms(response: DiskLinearResponse | VertexLinearResponse, q: np.ndarray):
-    """(D(q), C(q), nu, observable map or None) of a linear-response object."""
-    if isinstance(response, DiskLinearResponse):
-        f = response.prefactor * response.f
-        if response.model == "abp":
-            amp = np.full(q.shape[:-1], f * f / 2.0)
-        else:
-            amp = (f * pabp_kernel(q, response.a, response.D_prime)) ** 2 / 2.0
-        C = amp[..., None, None] * np.eye(2)
-        return response.dynamical_matrix(q), C, response.D_r, None
-    nu = 1.0 / response.tau if response.model == "jtvm" else response.D_r
-    return (response.dynamical_matrix(q), response.noise_covariance(q), nu,
-            response.centroid_map(q))
-
-
-def discrete_u_q2(response: DiskLinearResponse | VertexLinearResponse, dt: float,
+def discrete_u_q2(response: Any, dt: float,
                   scheme: str = "euler") -> np.ndarray:
     """``<|u_q|^2> / N`` [length^2] that a run with this dt and scheme converges to, at O(f^2).
 
@@ -233,7 +204,7 @@ def discrete_u_q2(response: DiskLinearResponse | VertexLinearResponse, dt: float
         ``(n_y, n_x)`` array in the layout of ``response.u_q2`` (0 at q = 0).
     """
     q = response.wavevectors.reshape(-1, 2)[1:]
-    Dq, C, nu, G = _mode_terms(response, q)
+    Dq, C, nu, G = response.mode_terms(q)
     cov = discrete_covariance(Dq, C, nu, dt, scheme, response.zeta)
     if G is not None:
         cov = G @ cov @ np.conj(np.swapaxes(G, -1, -2))
@@ -242,7 +213,7 @@ def discrete_u_q2(response: DiskLinearResponse | VertexLinearResponse, dt: float
     return out.reshape(response.n_y, response.n_x)
 
 
-def discrete_u2(response: DiskLinearResponse | VertexLinearResponse, dt: float,
+def discrete_u2(response: Any, dt: float,
                 scheme: str = "euler") -> float:
     """``<u^2>`` [length^2] of the discretised linear dynamics (mean of :func:`discrete_u_q2`);
     ``discrete_u2 / response.u2 - 1`` is the time-step error at O(f^2)."""

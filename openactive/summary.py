@@ -32,43 +32,9 @@ from openactive.analysis import (
     structure_factor,
     translational,
 )
-from openactive.parameters import DISK_MODELS
+from openactive.analysis.statistics import small_q_slope
 from openactive.run_directory import SNAPSHOT, STRUCTURE_FACTOR
 from openactive.tissue import cell_sides, new_edges
-
-
-def small_q_slope(q: np.ndarray, S: np.ndarray, n_shells: int = 10) -> dict:
-    """Power law ``S = A q^slope`` fitted to the smallest-q shells of a radial average.
-
-    Args:
-        q: ``(K,)`` shell centres [1/length], ascending (as :func:`radial_average` gives).
-        S: ``(K,)`` S(q) of the shells.
-        n_shells: how many of the smallest shells with ``q > 0`` and ``S > 0`` to fit, >= 3.
-
-    Returns:
-        ``{"slope", "slope_error", "amplitude", "q_range": [q_min, q_max], "n_shells"}``: the
-        least-squares slope of ``log S`` against ``log q``, its standard error
-        ``sqrt(sum r^2 / (n - 2) / sum (x - xbar)^2)``, ``A`` [length^slope], and the range.
-    """
-    if isinstance(n_shells, bool) or int(n_shells) != n_shells or n_shells < 3:
-        raise ValueError(f"n_shells must be an integer >= 3, got {n_shells!r}")
-    q = np.asarray(q, dtype=np.float64)
-    S = np.asarray(S, dtype=np.float64)
-    if q.shape != S.shape or q.ndim != 1:
-        raise ValueError(f"q and S must be matching 1D arrays, got {q.shape} and {S.shape}")
-    ok = np.flatnonzero((q > 0) & (S > 0) & np.isfinite(S))
-    pick = ok[np.argsort(q[ok], kind="stable")][: int(n_shells)]
-    if pick.size < 3:
-        raise ValueError(f"the small-q fit needs 3 shells with q > 0 and S > 0, got {pick.size}")
-    x, y = np.log(q[pick]), np.log(S[pick])
-    xm = x - x.mean()
-    slope = float(np.sum(xm * (y - y.mean())) / np.sum(xm * xm))
-    intercept = float(y.mean() - slope * x.mean())
-    resid = y - intercept - slope * x
-    error = float(np.sqrt(np.sum(resid**2) / max(pick.size - 2, 1) / np.sum(xm * xm)))
-    return {"slope": slope, "slope_error": error, "amplitude": float(np.exp(intercept)),
-            "q_range": [float(q[pick].min()), float(q[pick].max())],
-            "n_shells": int(pick.size)}
 
 
 def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
@@ -136,8 +102,8 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
             z = cell_sides(cells)
             if last > 0:
                 t1 = new_edges(traj.cells[last - 1], cells)
-        elif traj.model in DISK_MODELS:
-            diameter = traj.scene.get("D")
+        else:
+            diameter = traj.scene.get("D")  # disks are drawn at their size
         snap = directory / SNAPSHOT
         plot_snapshots(pos[last], box, psi6, psi_q0, z, path=snap, D=diameter, tissue=tissue,
                        t1_edges=t1)

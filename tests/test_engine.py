@@ -22,7 +22,7 @@ SCENES = {
 
 
 def test_every_model_has_an_engine_and_every_engine_a_scene() -> None:
-    assert sorted(engine.models()) == sorted(SCENES) == sorted(openactive.parameters.MODELS)
+    assert sorted(engine.models()) == sorted(SCENES) == sorted(openactive.registry.models())
     with pytest.raises(ValueError, match="has no engine; known"):
         engine.engine_class("vm")
     with pytest.raises(ValueError, match="route 'fused' has no engine"):

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the ground floor: what every layer may use, and which uses no layer above it
 GROUND = {"openactive._version", "openactive.errors", "openactive.checks", "openactive.atomic",
           "openactive.crystal", "openactive.units", "openactive.frame", "openactive.trigger",
-          "openactive.threads", "openactive.parameters", "openactive.tissue",
+          "openactive.threads", "openactive.keys", "openactive.registry", "openactive.tissue",
           "openactive.run_directory", "openactive.jit"}
 UPPER = ("openactive.simulation", "openactive.engine", "openactive.particles",
          "openactive.vertex", "openactive.lattice", "openactive.writers",
@@ -109,3 +109,58 @@ def test_no_file_of_the_project_cites_an_issue_number():
         cited += [f"{name}:{i}" for i, line in enumerate(text.splitlines(), 1)
                   if pattern.search(line)]
     assert not cited, f"issue numbers cited in {cited[:10]}"
+
+
+#: where a model's knowledge lives: its family, its engines, its theory
+MODEL_PACKAGES = ("openactive/particles/", "openactive/vertex/", "openactive/lattice/",
+                  "openactive/theory/")
+
+
+def _model_tests(text: str, label: str, names: set[str]) -> list[str]:
+    """Lines of a module's ``text`` that test a model name or family: a comparison (``==``, ``!=``,
+    ``in``) with a model-name string or a ``*_MODELS`` tuple, a dict keyed by model names,
+    or an import of a ``*_MODELS`` tuple."""
+    tree = ast.parse(text)
+    hits = []
+
+    def is_name(node: ast.AST) -> bool:
+        if isinstance(node, ast.Constant) and node.value in names:
+            return True
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)):
+            return any(is_name(e) for e in node.elts)
+        return isinstance(node, (ast.Name, ast.Attribute)) and \
+            getattr(node, "id", getattr(node, "attr", "")).endswith("_MODELS")
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare) and any(is_name(n) for n in
+                                                 [node.left, *node.comparators]):
+            hits.append(node.lineno)
+        elif isinstance(node, ast.Dict) and sum(is_name(k) for k in node.keys if k) >= 2:
+            hits.append(node.lineno)
+        elif isinstance(node, ast.ImportFrom) and any(a.name.endswith("_MODELS")
+                                                      for a in node.names):
+            hits.append(node.lineno)
+    return [f"{label}:{line}" for line in sorted(set(hits))]
+
+
+def test_no_module_outside_the_model_packages_tests_a_model_name() -> None:
+    """Model knowledge lives in the model's family (openactive.registry): no other library
+    module compares a model name or keeps a table keyed by model names."""
+    from openactive import registry
+
+    names = set(registry.models())
+    outside = [p for p in sorted((ROOT / "openactive").rglob("*.py"))
+               if not str(p.relative_to(ROOT)).startswith(MODEL_PACKAGES)]
+    found = [hit for p in outside
+             for hit in _model_tests(p.read_text(), str(p.relative_to(ROOT)), names)]
+    assert not found, f"model names tested outside the model packages: {found}"
+
+
+def test_the_model_name_check_finds_a_model_test() -> None:
+    """The check above can fail: it finds each kind of model test, and not a docstring."""
+    cases = ['if model == "abp": pass\n', 'x = m in DISK_MODELS\n',
+             'T = {"abp": 1, "pabp": 2}\n', 'from openactive.theory import DISK_MODELS\n',
+             'ok = model in ("abp", "jtvm")\n']
+    for case in cases:
+        assert _model_tests(case, "probe", {"abp", "pabp", "jtvm"}), case
+    assert not _model_tests('"""model == "abp" in a docstring"""\n', "probe", {"abp"})

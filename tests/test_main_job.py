@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import openactive
-from openactive.analysis import global_order, hexatic
-from openactive.summary import format_summary, run_summary, small_q_slope
+from openactive.analysis import global_order, hexatic, small_q_slope
+from openactive.summary import format_summary, run_summary
 from openactive.tissue import new_edges
 
 Q = np.linspace(0.05, 2.0, 60)

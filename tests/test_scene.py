@@ -13,19 +13,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import openactive
-from openactive import SceneError, parameters
+from openactive import SceneError, registry
+from openactive.keys import Parameter
 from openactive.scene import Scene
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-@pytest.mark.parametrize("model", parameters.MODELS)
+@pytest.mark.parametrize("model", registry.models())
 def test_a_scene_holds_and_writes_only_its_models_keys(model: str, tmp_path: Path) -> None:
     scene = Scene(model=model)
-    assert set(scene.keys()) == set(parameters.keys_of(model))
+    assert set(scene.keys()) == set(registry.keys_of(model))
     scene.save(tmp_path / "s.toml", resolved=True)
     written = openactive.Scene.load(tmp_path / "s.toml")
-    assert set(written.resolved()) <= set(parameters.keys_of(model))
+    assert set(written.resolved()) <= set(registry.keys_of(model))
     assert written.resolved() == scene.resolved()
 
 
@@ -35,7 +36,7 @@ def test_a_scene_holds_and_writes_only_its_models_keys(model: str, tmp_path: Pat
     ("spvm", "platform", "abp"), ("abp", "dprime_ratio", "pabp"), ("jtvm", "D_r", "spvm"),
 ])
 def test_a_key_of_another_model_is_refused_naming_its_model(model, key, owner) -> None:
-    value = parameters.keys_of(owner)[key].default
+    value = registry.keys_of(owner)[key].default
     value = 1.0 if value is None else value
     with pytest.raises(SceneError, match=rf"'{key}' is not a key of model '{model}'.*{owner}"):
         Scene(model=model, **{key: value})
@@ -95,12 +96,12 @@ def test_readme_key_table_is_the_declared_one() -> None:
     start, end = "<!-- key-table:start -->", "<!-- key-table:end -->"
     assert start in text and end in text, "README lacks the generated key table"
     table = text.split(start, 1)[1].split(end, 1)[0].strip()
-    assert table == parameters.key_table(), (
-        "README key table is stale: paste openactive.parameters.key_table()")
+    assert table == registry.key_table(), (
+        "README key table is stale: paste openactive.registry.key_table()")
 
 
 # --------------------------------------------------------------------- property test
-def _outside(p: parameters.Parameter) -> st.SearchStrategy:
+def _outside(p: Parameter) -> st.SearchStrategy:
     """Values that key ``p`` must refuse."""
     bad: list[st.SearchStrategy] = [st.sampled_from(["x", [], {}])]
     if p.kind in ("int", "real"):
@@ -127,7 +128,7 @@ def _outside(p: parameters.Parameter) -> st.SearchStrategy:
     return st.one_of(bad)
 
 
-_CASES = [(m, p) for m in parameters.MODELS for p in parameters.keys_of(m).values()
+_CASES = [(m, p) for m in registry.models() for p in registry.keys_of(m).values()
           if p.name != "model"]
 
 

@@ -20,8 +20,8 @@ import openactive
 from openactive import threads
 from openactive.cli import main
 from openactive.pipeline import analyze_run
+from openactive.registry import family
 from openactive.sweep import Sweep, SweepError, SweepSpec
-from openactive.sweep.spec import THROUGHPUT
 
 distributed = pytest.importorskip("distributed")
 
@@ -210,7 +210,8 @@ seed = [1, 2]
         line = next(x for x in lines if x.startswith(name + " "))
         cols = line.split()
         assert cols[1:5] == ["abp", "256", "2000", f"{2000 * 256:.3g}"]
-        assert float(cols[5]) == pytest.approx(2000 * 256 / THROUGHPUT["abp"], rel=1e-2)
+        rate = family("abp").throughput["abp"]
+        assert float(cols[5]) == pytest.approx(2000 * 256 / rate, rel=1e-2)
         assert cols[6] == "new"
     assert not out.exists()
 

@@ -6,6 +6,9 @@ Displacements: :func:`displacements`, :func:`nearest_site_displacements`,
 :func:`translational`, :func:`global_order`, :func:`order_timeseries`,
 :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
+Statistics: :func:`integrated_autocorrelation_time`, :func:`autocorrelation`,
+:func:`block_error`, :func:`mean_error`, :func:`plateau`, :func:`plateau_over_seeds`,
+:func:`power_law_fit`, :func:`log_law_fit`, :func:`small_q_slope`.
 
 Accumulating objects in the manner of freud, for averages over frames:
 :class:`StaticStructureFactor`, :class:`DisplacementSpectrum`, :class:`Correlation`
@@ -37,6 +40,22 @@ from openactive.analysis.spectrum import (
     nearest_site_displacements,
     site_change_series,
 )
+from openactive.analysis.statistics import (
+    BlockEstimate,
+    LogLawFit,
+    Plateau,
+    PowerLawFit,
+    autocorrelation,
+    block_error,
+    integrated_autocorrelation_time,
+    log_law_fit,
+    mean_error,
+    plateau,
+    plateau_over_seeds,
+    power_law_fit,
+    small_q_slope,
+    tau_from_autocorrelation,
+)
 from openactive.analysis.structure import (
     StaticStructureFactor,
     first_peak,
@@ -47,10 +66,16 @@ from openactive.analysis.structure import (
 from openactive.analysis.system import from_system
 
 __all__ = [
+    "BlockEstimate",
     "Correlation",
     "DisplacementSpectrum",
+    "LogLawFit",
+    "Plateau",
+    "PowerLawFit",
     "StaticStructureFactor",
     "U2Fit",
+    "autocorrelation",
+    "block_error",
     "correlation",
     "displacement_spectrum",
     "displacements",
@@ -58,16 +83,24 @@ __all__ = [
     "from_system",
     "global_order",
     "hexatic",
+    "integrated_autocorrelation_time",
     "log_lags",
+    "log_law_fit",
+    "mean_error",
     "mean_u2",
     "msd",
     "nearest_site_displacements",
     "order_timeseries",
+    "plateau",
+    "plateau_over_seeds",
+    "power_law_fit",
     "radial_average",
     "reciprocal_grid",
     "self_intermediate_scattering",
     "site_change_series",
+    "small_q_slope",
     "structure_factor",
+    "tau_from_autocorrelation",
     "translational",
     "u2_fit",
     "voronoi_neighbours",

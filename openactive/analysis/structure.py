@@ -86,18 +86,21 @@ def structure_factor(
 
 
 def radial_average(
-    q: np.ndarray, values: np.ndarray, dq: float = 0.01
-) -> tuple[np.ndarray, np.ndarray]:
+    q: np.ndarray, values: np.ndarray, dq: float = 0.01, *, counts: bool = False
+) -> tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Average of ``values`` over shells ``| |q| - q_c | < dq / 2``, ``q_c = k dq`` (SPEC §4).
 
     Args:
         q: ``(M, 2)`` wavevectors or ``(M,)`` magnitudes [1/length].
         values: ``(M,) numpy.ndarray`` (e.g. S(q) or <|u_q|^2>).
         dq: shell width [1/length], default 0.01.
+        counts: also return the number of wavevectors in each shell (the weight of a shell's
+            mean, e.g. for its error), default False.
 
     Returns:
         ``(q_centres, mean)``: the centres ``k dq`` of the non-empty shells, ascending, and the
-        mean of ``values`` in each.
+        mean of ``values`` in each; with ``counts``, ``(q_centres, mean, n)``, ``n`` the
+        ``int64`` number of wavevectors per shell (>= 1).
     """
     if not np.isfinite(dq) or dq <= 0:
         raise ValueError(f"dq must be a finite number > 0 [1/length], got {dq!r}")
@@ -107,14 +110,16 @@ def radial_average(
     if values.shape[0] != qn.shape[0]:
         raise ValueError(f"q has {qn.shape[0]} entries but values has {values.shape[0]}")
     k = np.floor(qn / dq + 0.5).astype(np.int64)
-    shells, inverse, counts = np.unique(k, return_inverse=True, return_counts=True)
+    shells, inverse, n = np.unique(k, return_inverse=True, return_counts=True)
     if np.iscomplexobj(values):
         sums = np.bincount(inverse, weights=values.real) + 1j * np.bincount(
             inverse, weights=values.imag
         )
     else:
         sums = np.bincount(inverse, weights=values)
-    return shells * dq, sums / counts
+    if counts:
+        return shells * dq, sums / n, n.astype(np.int64, copy=False)
+    return shells * dq, sums / n
 
 
 def first_peak(q: np.ndarray, S: np.ndarray) -> np.ndarray:

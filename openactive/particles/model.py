@@ -1,7 +1,8 @@
 """The disk models' parameters (SPEC §1) and their routes, independent of any engine.
 
 Data flow: ``Scene`` -> :func:`disk_model` -> :class:`DiskModel` -> the engine of its route
-(:func:`choose_route`): ``numba`` (:mod:`openactive.particles.numba_engine`, no OpenMM), or
+(:func:`~openactive.particles.family.choose_route`): ``numba``
+(:mod:`openactive.particles.numba_engine`, no OpenMM), or
 ``fused`` / ``kernel`` (:mod:`openactive.particles.openmm`).
 """
 
@@ -11,21 +12,8 @@ from dataclasses import dataclass
 
 from openactive.crystal import lattice_spacing, triangular_lattice
 from openactive.errors import SimulationError
+from openactive.particles.family import GPU_PLATFORMS, choose_route  # noqa: F401
 from openactive.scene import Scene
-
-#: OpenMM platforms whose default route is the kernel route (no host copies per step)
-GPU_PLATFORMS = ("CUDA", "OpenCL", "HIP")
-
-
-def choose_route(scene: Scene) -> str:
-    """The route of a disk scene: ``route = "auto"`` is the numba route on the CPU (the
-    fastest there: no OpenMM floor, ``benchmarks/RESULTS.md``), the fused float64 route on
-    Reference, OpenMM's kernels on GPUs; any other value is kept."""
-    if scene.route != "auto":
-        return scene.route
-    if scene.platform in GPU_PLATFORMS:
-        return "kernel"
-    return "numba" if scene.platform == "CPU" and scene.precision is None else "fused"
 
 
 @dataclass(frozen=True)

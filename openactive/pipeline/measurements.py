@@ -26,7 +26,7 @@ from openactive.analysis import (
 from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
-from openactive.parameters import DISK_MODELS, VERTEX_MODELS
+from openactive.registry import ModelFamily, family
 from openactive.tissue import new_edges
 
 
@@ -35,8 +35,6 @@ class Skipped(Exception):
     change. ``analyze_run`` records it under ``"skipped"`` and does the others."""
 
 
-_PARTICLE_MODELS = DISK_MODELS
-_VERTEX_MODELS = VERTEX_MODELS
 
 
 def _bar(run, frames, desc: str):
@@ -229,13 +227,11 @@ def _tissue(run, t: int) -> tuple[tuple | None, np.ndarray | None]:
 
 
 def default_k(traj) -> float:
-    """|k| of F_s: 2 pi / D for disks (SPEC §4), 2 pi for tissues (sqrt(A0) = 1), 2 pi / a
-    for the harmonic lattice (a = Lx / n_x)."""
-    model = traj.model.lower()
-    scene = traj.scene
-    if model in _PARTICLE_MODELS:
-        D = scene.get("D", 2.0)
-        return float(2.0 * np.pi / float(D))
-    if model in _VERTEX_MODELS:
-        return float(2.0 * np.pi)
-    return float(2.0 * np.pi / (traj.box[0] / max(traj.n_x, 1)))
+    """|k| of F_s, 2 pi / the model family's length scale (SPEC §4): 2 pi / D for disks,
+    2 pi / sqrt(A0) for tissues, 2 pi / a for the harmonic lattice and for a trajectory of no
+    known model (a = Lx / n_x)."""
+    try:
+        fam = family(traj.model.lower())
+    except ValueError:
+        fam = ModelFamily()
+    return float(2.0 * np.pi / fam.length_scale(traj.scene, traj.box, traj.n_x))

@@ -256,8 +256,8 @@ class Sweep:
             lines.append(f"{p.name:<{width}}  {p.model:<7} {p.n:>7} {p.steps:>9} "
                          f"{p.cost:>11.3g} {seconds:>9.3g}  {state}")
         lines.append(f"to run: {total_cost:.3g} particle-steps, ~{total_s:.3g} s on one core, "
-                     f"~{total_s / workers:.3g} s on {workers} workers (throughput estimate: "
-                     "openactive.sweep.spec.THROUGHPUT; analysis not included)")
+                     f"~{total_s / workers:.3g} s on {workers} workers (throughput: each model "
+                     "family's, openactive.registry; analysis not included)")
         return "\n".join(lines)
 
     def states(self) -> dict[str, str]:

@@ -42,7 +42,7 @@ from itertools import product
 from pathlib import Path
 from typing import Any
 
-from openactive import parameters, toml
+from openactive import registry, toml
 from openactive.errors import SceneError, SweepError
 from openactive.scene import Scene
 
@@ -52,20 +52,6 @@ RANGE_KEYS = ("start", "stop", "step")
 #: Most values one range may expand to, and most points one sweep may have (a typo guard).
 MAX_VALUES = 10_000
 MAX_POINTS = 100_000
-
-#: Throughput of one run on one thread [particle-steps/s] (disks; vertex: cell-steps/s;
-#: lattice: site-steps/s) at N = 1024 with frames every 500 steps, on the 2-core development
-#: machine with the other core free (disks on the numba route, measured 2026-12-15: 1.61e7,
-#: 9.25e6, 7.04e6, 5.61e6; the lattice from ``benchmarks/sweep.py``), rounded down. The
-#: sweep's cost estimate is steps x N / throughput; GPU platforms and other machines differ.
-THROUGHPUT: dict[str, float] = {
-    "abp": 1.6e7,
-    "pabp": 9.0e6,
-    "jtvm": 7.0e6,
-    "spvm": 5.5e6,
-    "lattice": 4.7e6,
-}
-
 
 @dataclass(frozen=True)
 class Point:
@@ -89,7 +75,9 @@ class Point:
     @property
     def model(self) -> str | None:
         """The point's model (None if its scene is invalid)."""
-        return None if self.scene is None else self.scene.get("model", "pabp")
+        if self.scene is None:
+            return None
+        return self.scene.get("model", registry.model_key().default)
 
     @property
     def cost(self) -> int:
@@ -97,10 +85,11 @@ class Point:
         return self.steps * self.n
 
     def estimated_seconds(self) -> float:
-        """Wall time of this run on one core [s]: :attr:`cost` / :data:`THROUGHPUT`."""
+        """Wall time of this run on one core [s]: :attr:`cost` / the throughput its model's
+        family states (:func:`openactive.registry.estimated_seconds`)."""
         if self.scene is None:
             return 0.0
-        return self.cost / THROUGHPUT[self.model]
+        return registry.estimated_seconds(self.model, self.cost)
 
 
 @dataclass(frozen=True)
@@ -283,19 +272,20 @@ def _range(label: str, table: Mapping[str, Any]) -> list[Any]:
 
 
 def _check_keys(base: dict[str, Any], keys: list[str], model_values: list | None) -> None:
-    models = model_values if model_values is not None else [base.get("model", "pabp")]
-    bad_models = [m for m in models if m not in parameters.MODELS]
+    models = (model_values if model_values is not None
+              else [base.get("model", registry.model_key().default)])
+    bad_models = [m for m in models if m not in registry.models()]
     if bad_models:
         raise SweepError(f"[grid] key 'model': {bad_models} not allowed; choose from "
-                         f"{', '.join(parameters.MODELS)}")
-    known = set().union(*(parameters.keys_of(m) for m in models))
-    every = parameters.all_keys()
+                         f"{', '.join(registry.models())}")
+    known = set().union(*(registry.keys_of(m) for m in models))
+    every = registry.all_keys()
     for key in keys:
         if key in known:
             continue
         if key in every:
             raise SweepError(f"grid key {key!r} is not a key of model(s) {models} (it is used "
-                             f"by {', '.join(parameters.models_using(key))})")
+                             f"by {', '.join(registry.models_using(key))})")
         raise SweepError(f"grid key {key!r} is not a scene key; scene keys of {models}: "
                          f"{', '.join(sorted(known))}")
 

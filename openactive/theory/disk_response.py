@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive import units
 from openactive.crystal import lattice_spacing
 from openactive.theory.linear_response import (
     _acoustic_eigenvalues,
@@ -44,10 +45,15 @@ from openactive.theory.linear_response import (
     transient_weights,
 )
 
-__all__ = ["disk_dynamical_matrix", "pabp_kernel", "DiskLinearResponse", "disk_u2"]
+__all__ = ["DISK_MODELS", "disk_dynamical_matrix", "pabp_kernel", "DiskLinearResponse", "disk_u2"]
 
 
-def disk_dynamical_matrix(q: np.ndarray, a: float, *, D: float = 2.0, k: float = 1.0) -> np.ndarray:
+#: The disk models: pair-wise (``pabp``, the default) and particle-wise (``abp``) activity.
+DISK_MODELS = ("pabp", "abp")
+
+
+def disk_dynamical_matrix(q: np.ndarray, a: float, *, D: float = units.DISK_DIAMETER,
+                          k: float = 1.0) -> np.ndarray:
     """Dynamical matrix of the disk crystal at its triangular lattice (SPEC §1 pair energy).
 
     ``D(q) = sum_e K(e) (1 - cos(q . e))`` over neighbour vectors ``|e| < D``, with the bond
@@ -116,9 +122,9 @@ class DiskLinearResponse(_LinearResponse):
                  phi: float = 1.0, prefactor: float = 1.0, D_r: float | None = None, *,
                  k: float = 1.0, zeta: float = 1.0, D: float = 2.0,
                  D_prime: float | None = None) -> None:
-        _check_arguments(model, ("pabp", "abp"), f, D_r,
+        _check_arguments(model, DISK_MODELS, f, D_r,
                          tau=tau, phi=phi, k=k, zeta=zeta, D=D)
-        D_prime = 1.5 * D if D_prime is None else float(D_prime)
+        D_prime = units.DPRIME_RATIO * D if D_prime is None else float(D_prime)
         if not D_prime > 0:
             raise ValueError(f"D_prime must be > 0, got {D_prime!r}")
         a = lattice_spacing(phi, D)
@@ -131,7 +137,7 @@ class DiskLinearResponse(_LinearResponse):
             )
         self.f, self.tau, self.model, self.phi = float(f), float(tau), model, float(phi)
         self.prefactor = float(prefactor)
-        self.D_r = 1.0 / (2.0 * tau) if D_r is None else float(D_r)
+        self.D_r = units.default_D_r(tau) if D_r is None else float(D_r)
         self.k, self.zeta, self.D, self.D_prime = float(k), float(zeta), float(D), D_prime
         self._modal_cache: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
@@ -146,6 +152,16 @@ class DiskLinearResponse(_LinearResponse):
         else:
             amp = (self.prefactor * self.f * pabp_kernel(q, self.a, self.D_prime)) ** 2 / 2.0
         return amp[..., None, None] * np.eye(2)
+
+    @property
+    def noise_rate(self) -> float:
+        """Decay rate of the active force's correlation, D_r [1/time]."""
+        return self.D_r
+
+    def mode_terms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, None]:
+        """``(D(q), C(q), nu, None)``: stiffness, noise covariance and rate of the displacement
+        modes at ``(..., 2)`` q, and no observable map (the modes are the displacements)."""
+        return self.dynamical_matrix(q), self._noise(q), self.D_r, None
 
     def _mode_covariance(self, q: np.ndarray) -> np.ndarray:
         return stationary_covariance(self.dynamical_matrix(q), self._noise(q), self.D_r,

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from openactive.parameters import VERTEX_MODELS
+from openactive import units
 from openactive.theory.linear_response import (
     _acoustic_eigenvalues,
     _check_arguments,
@@ -28,12 +28,18 @@ from openactive.theory.linear_response import (
 )
 
 __all__ = [
+    "VERTEX_MODELS",
     "hexagon_vertices",
     "hexagon_energy_hessian",
     "hexagon_centroid_jacobian",
     "VertexLinearResponse",
     "vertex_u2",
 ]
+
+
+#: The vertex models: junction tensions (``jtvm``, pair-wise, the default) and self-propelled
+#: vertices (``spvm``, particle-wise).
+VERTEX_MODELS = ("jtvm", "spvm")
 
 
 def hexagon_vertices(A0: float = 1.0) -> np.ndarray:
@@ -75,7 +81,8 @@ def _polygon_gradients(r: np.ndarray):
 
 
 def hexagon_energy_hessian(
-    s0: float = 3.72, *, k: float = 1.0, A0: float = 1.0, vertices: np.ndarray | None = None
+    s0: float = units.SHAPE_INDEX, *, k: float = 1.0, A0: float = 1.0,
+    vertices: np.ndarray | None = None
 ) -> np.ndarray:
     """Hessian of one cell's energy ``k/(2 A0)(A - A0)^2 + k/2 (P - P0)^2`` (SPEC §2), analytic.
 
@@ -172,14 +179,14 @@ class VertexLinearResponse(_LinearResponse):
     """
 
     def __init__(self, n_x: int, n_y: int, f: float, tau: float, model: str = "jtvm",
-                 s0: float = 3.72, D_r: float | None = None, *, k: float = 1.0,
+                 s0: float = units.SHAPE_INDEX, D_r: float | None = None, *, k: float = 1.0,
                  A0: float = 1.0, zeta: float = 1.0) -> None:
         _check_arguments(model, VERTEX_MODELS, f, D_r,
                          tau=tau, s0=s0, k=k, A0=A0, zeta=zeta)
         self.ell = float(np.sqrt(2.0 * A0 / (3.0 * np.sqrt(3.0))))
         super().__init__(n_x, n_y, np.sqrt(3.0) * self.ell)
         self.f, self.tau, self.model, self.s0 = float(f), float(tau), model, float(s0)
-        self.D_r = 1.0 / (2.0 * tau) if D_r is None else float(D_r)
+        self.D_r = units.default_D_r(tau) if D_r is None else float(D_r)
         self.k, self.A0, self.zeta = float(k), float(A0), float(zeta)
         self._verts = hexagon_vertices(A0)
         self._H = hexagon_energy_hessian(s0, k=k, A0=A0)
@@ -223,11 +230,22 @@ class VertexLinearResponse(_LinearResponse):
         """``(..., 2, 4)`` G(q): cell-centroid mode from the vertex modes."""
         return self._J @ self._bloch(np.asarray(q, dtype=np.float64))
 
+    @property
+    def noise_rate(self) -> float:
+        """Decay rate of the active force's correlation [1/time]: 1/tau of the OU tensions
+        (jtVM), D_r of the angles (SPVM)."""
+        return 1.0 / self.tau if self.model == "jtvm" else self.D_r
+
+    def mode_terms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+        """``(D(q), C(q), nu, G(q))``: stiffness, noise covariance and rate of the vertex
+        modes at ``(..., 2)`` q, and the map G to the cell-centroid observable."""
+        return (self.dynamical_matrix(q), self.noise_covariance(q), self.noise_rate,
+                self.centroid_map(q))
+
     def vertex_covariance(self, q: np.ndarray) -> np.ndarray:
         """``(..., 4, 4)`` stationary ``<U_q U_q^+>/N`` of the vertex modes [length^2]."""
-        nu = 1.0 / self.tau if self.model == "jtvm" else self.D_r
-        return stationary_covariance(self.dynamical_matrix(q), self.noise_covariance(q), nu,
-                                     self.zeta)  # fmt: skip
+        return stationary_covariance(self.dynamical_matrix(q), self.noise_covariance(q),
+                                     self.noise_rate, self.zeta)
 
     def _mode_covariance(self, q: np.ndarray) -> np.ndarray:
         G = self.centroid_map(q)
@@ -248,7 +266,8 @@ class VertexLinearResponse(_LinearResponse):
         )
 
 
-def vertex_u2(n_x: int, n_y: int, f: float, tau: float, model: str = "jtvm", s0: float = 3.72,
+def vertex_u2(n_x: int, n_y: int, f: float, tau: float, model: str = "jtvm",
+              s0: float = units.SHAPE_INDEX,
               D_r: float | None = None, **kwargs: float) -> float:
     """Linear-response ``<u^2>(N)`` of the cell centroids of the hexagonal tiling [length^2].
 

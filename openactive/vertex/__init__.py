@@ -1,7 +1,8 @@
 """Vertex models of tissues (SPEC §2): jtVM (pair-wise junction tensions) and SPVM
 (self-propelled vertices) on a periodic tiling with T1 transitions, on NumPy/Numba."""
 
-from openactive.vertex.dynamics import active_forces, default_D_r, ou_coefficients
+from openactive.units import default_D_r
+from openactive.vertex.dynamics import active_forces, ou_coefficients
 from openactive.vertex.energy import energy, interaction_forces
 from openactive.vertex.engine import VertexEngine
 from openactive.vertex.mesh import MAX_SIDES, Mesh, lattice_spacing

@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 from openactive.vertex._geometry import mi_folded
-from openactive.vertex._params import (
+from openactive.vertex._kernel_vectors import (
     F_A0,
     F_F,
     F_KA,

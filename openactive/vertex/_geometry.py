@@ -16,7 +16,7 @@ Every separation is taken as the minimum image, so no edge may be longer than ha
 Cell polygons are unwrapped by accumulating minimum-image edge vectors from the cell's first
 vertex; geometry is computed in those local coordinates (no loss of precision far from 0).
 
-The other Numba modules of the vertex model, one idea each: :mod:`._params` (the parameter
+The other Numba modules of the vertex model, one idea each: :mod:`._kernel_vectors` (the parameter
 vectors), :mod:`._forces` (elastic and active forces, energy), :mod:`._rng` (counter-based
 normals), :mod:`._t1` (T1 surgery), :mod:`._checks` (mesh validity, status codes) and
 :mod:`._step` (the time-step driver). Kernels never raise: they return or write integer status

@@ -15,7 +15,7 @@ from openactive.jit import serial_and_threaded
 from openactive.vertex._checks import ERR_AREA, OK
 from openactive.vertex._forces import vertex_elastic
 from openactive.vertex._geometry import cell_geometry, track_centroid, wrap
-from openactive.vertex._params import (
+from openactive.vertex._kernel_vectors import (
     F_ANGLE_KICK,
     F_DTZ,
     F_F,

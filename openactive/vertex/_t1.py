@@ -11,7 +11,7 @@ from numba import njit
 
 from openactive.vertex._checks import CHECK_OK, ERR_T1_CAPACITY, OK, polygon_status
 from openactive.vertex._geometry import MAX_SIDES, mi, slot, wrap
-from openactive.vertex._params import F_F, F_LX, F_LY, F_T1_LEN, F_T1_THR, MODEL_JTVM
+from openactive.vertex._kernel_vectors import F_F, F_LX, F_LY, F_T1_LEN, F_T1_THR, MODEL_JTVM
 from openactive.vertex._rng import hash_normal
 
 

@@ -34,20 +34,13 @@ import math
 
 import numpy as np
 
-from openactive.vertex import _forces, _geometry, _params
-from openactive.vertex._params import INTEGRATORS, MODELS
+from openactive.units import default_D_r
+from openactive.vertex import _forces, _geometry, _kernel_vectors
+from openactive.vertex._kernel_vectors import INTEGRATORS, MODELS
 from openactive.vertex.mesh import Mesh
 
 __all__ = ["INTEGRATORS", "MODELS", "active_forces", "angle_kick", "default_D_r",
            "ou_coefficients"]
-
-
-def default_D_r(tau: float) -> float:
-    """SPEC §2 angle diffusion ``D_r = 1/(2 tau)`` [1/time].
-
-    So that ``<u(t).u(0)> = exp(-t/(2 tau))``, as for ``dtheta/dt = sqrt(1/tau) eta``.
-    """
-    return 1.0 / (2.0 * tau)
 
 
 def ou_coefficients(f: float, tau: float, dt: float) -> tuple[float, float]:
@@ -79,7 +72,7 @@ def active_forces(mesh: Mesh, model: str, f: float, tension: np.ndarray | None =
     if model not in MODELS:
         raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
     code = MODELS[model]
-    if code == _params.MODEL_JTVM:
+    if code == _kernel_vectors.MODEL_JTVM:
         if tension is None or np.shape(tension) != (mesh.n_edges,):
             raise ValueError(f"jtvm needs tension of shape ({mesh.n_edges},)")
         tension = np.ascontiguousarray(tension, dtype=np.float64)
@@ -90,7 +83,7 @@ def active_forces(mesh: Mesh, model: str, f: float, tension: np.ndarray | None =
         theta = np.ascontiguousarray(theta, dtype=np.float64)
         tension = np.zeros(0)
     A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides, *mesh.box)
-    fpar, _ = _params.pack(mesh.box, f=f)
+    fpar, _ = _kernel_vectors.pack(mesh.box, f=f)
     _, f_act = _forces.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
                         mesh.vertex_edges, A, P, fpar, code, tension, theta)
     return f_act

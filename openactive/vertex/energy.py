@@ -18,18 +18,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from openactive.vertex import _forces, _geometry, _params
+from openactive.units import SHAPE_INDEX
+from openactive.vertex import _forces, _geometry, _kernel_vectors
 from openactive.vertex.mesh import Mesh
 
 
-def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = 3.72) -> float:
+def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = SHAPE_INDEX) -> float:
     """Elastic energy U [energy] of the tiling.
 
     Args:
         mesh: the tiling.
         k: area and perimeter stiffness [energy / length^2]; default 1.
         A0: preferred area [length^2]; default 1.
-        s0: target shape index P0/sqrt(A0); default 3.72.
+        s0: target shape index P0/sqrt(A0); default :data:`openactive.units.SHAPE_INDEX` (3.72).
     """
     A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides,
                                     *mesh.box)
@@ -37,15 +38,15 @@ def energy(mesh: Mesh, k: float = 1.0, A0: float = 1.0, s0: float = 3.72) -> flo
 
 
 def interaction_forces(mesh: Mesh, k: float = 1.0, A0: float = 1.0,
-                       s0: float = 3.72) -> np.ndarray:
+                       s0: float = SHAPE_INDEX) -> np.ndarray:
     """Analytic forces ``-dU/dr`` on the vertices, ``(V, 2) numpy.ndarray`` [energy/length].
 
     Args are those of :func:`energy`. The forces add up to zero (translation invariance).
     """
     A, P, _, _ = _geometry.geometry(mesh.positions, mesh.cell_vertices, mesh.cell_sides,
                                     *mesh.box)
-    fpar, _ = _params.pack(mesh.box, k=k, A0=A0, s0=s0)
+    fpar, _ = _kernel_vectors.pack(mesh.box, k=k, A0=A0, s0=s0)
     f_int, _ = _forces.forces(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
-                              mesh.vertex_edges, A, P, fpar, _params.MODEL_SPVM, np.zeros(0),
-                              np.zeros(mesh.n_vertices))
+                              mesh.vertex_edges, A, P, fpar, _kernel_vectors.MODEL_SPVM,
+                              np.zeros(0), np.zeros(mesh.n_vertices))
     return f_int

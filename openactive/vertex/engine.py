@@ -21,10 +21,10 @@ from openactive import checks
 from openactive.crystal import triangular_lattice
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
-from openactive.vertex import _checks, _forces, _geometry, _params, _step
+from openactive.units import SHAPE_INDEX, default_D_r
+from openactive.vertex import _checks, _forces, _geometry, _kernel_vectors, _step
 from openactive.vertex import state as _state
 from openactive.vertex._normals import NormalBlocks
-from openactive.vertex.dynamics import default_D_r
 from openactive.vertex.energy import interaction_forces as _interaction_forces
 from openactive.vertex.mesh import MAX_SIDES, Mesh, describe_check, lattice_spacing
 from openactive.vertex.parameters import VertexParameters
@@ -70,7 +70,8 @@ class VertexEngine:
         f: jtVM tension standard deviation / SPVM propulsion force [energy/length], >= 0.
         tau: tension correlation time / angle time scale [time], > 0 (SPEC default 5).
         dt: time step [time], > 0 (the study: 0.01).
-        s0: target shape index P0/sqrt(A0), > 0; default 3.72.
+        s0: target shape index P0/sqrt(A0), > 0; default
+            :data:`openactive.units.SHAPE_INDEX` (3.72).
         k: stiffness [energy/length^2], > 0; default 1 (k A0 = 1 in reduced units).
         A0: preferred area [length^2], > 0; default 1.
         zeta: friction [energy time/length^2], > 0; default 1.
@@ -99,7 +100,7 @@ class VertexEngine:
         f: float,
         tau: float,
         dt: float,
-        s0: float = 3.72,
+        s0: float = SHAPE_INDEX,
         k: float = 1.0,
         A0: float = 1.0,
         zeta: float = 1.0,
@@ -362,8 +363,8 @@ class VertexEngine:
     def energy(self) -> float:
         """Elastic energy U [energy] (SPEC §2)."""
         A, P = self._geometry()
-        return float(_forces.energy(A, P, self._fpar[_params.F_KA], self._p.A0, self._p.k,
-                                    self._fpar[_params.F_P0]))
+        return float(_forces.energy(A, P, self._fpar[_kernel_vectors.F_KA], self._p.A0, self._p.k,
+                                    self._fpar[_kernel_vectors.F_P0]))
 
     def areas(self) -> np.ndarray:
         """Cell areas ``(N,)`` [length^2]."""
@@ -385,7 +386,7 @@ class VertexEngine:
         m = self._mesh
         _, f_act = _forces.forces(m.positions, m.vertex_neighbours, m.vertex_cells,
                                   m.vertex_edges, A, P, self._fpar,
-                                  self._ipar[_params.I_MODEL], self._tension, self._theta)
+                                  self._ipar[_kernel_vectors.I_MODEL], self._tension, self._theta)
         return f_act
 
     def forces(self) -> dict[str, np.ndarray]:

@@ -3,7 +3,7 @@
 :class:`VertexParameters` holds the physical and numerical parameters of a jtVM or SPVM run,
 validated on construction (one wording, :mod:`openactive.checks`), and is the one place that
 turns them into what the rest needs: the kernels' parameter vectors
-(:meth:`~VertexParameters.kernel_vectors`, through :func:`openactive.vertex._params.pack`),
+(:meth:`~VertexParameters.kernel_vectors`, through :func:`openactive.vertex._kernel_vectors.pack`),
 the dict a checkpoint is matched against (:meth:`~VertexParameters.as_dict`) and the
 conventions written to the run metadata (:meth:`~VertexParameters.metadata`). The equations
 the parameters enter are those of :class:`~openactive.vertex.engine.VertexEngine`::
@@ -23,12 +23,12 @@ from typing import Any
 import numpy as np
 
 from openactive import checks
-from openactive.vertex import _params
+from openactive.units import SHAPE_INDEX, default_D_r
+from openactive.vertex import _kernel_vectors
 from openactive.vertex.dynamics import (
     INTEGRATORS,
     MODELS,
     angle_kick,
-    default_D_r,
     ou_coefficients,
 )
 from openactive.vertex.mesh import MAX_SIDES, lattice_spacing
@@ -59,7 +59,7 @@ class VertexParameters:
     f: float
     tau: float
     dt: float
-    s0: float = 3.72
+    s0: float = SHAPE_INDEX
     k: float = 1.0
     A0: float = 1.0
     zeta: float = 1.0
@@ -108,8 +108,8 @@ class VertexParameters:
 
     def kernel_vectors(self, box: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
         """The kernels' ``(fpar, ipar)`` for a tiling of this ``box`` [length]
-        (:func:`openactive.vertex._params.pack`)."""
-        return _params.pack(
+        (:func:`openactive.vertex._kernel_vectors.pack`)."""
+        return _kernel_vectors.pack(
             box, k=self.k, A0=self.A0, s0=self.s0, dt=self.dt, zeta=self.zeta, f=self.f,
             ou=ou_coefficients(self.f, self.tau, self.dt),
             angle_kick=angle_kick(self.D_r, self.dt), t1_threshold=self.t1_threshold,

@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from openactive.errors import SimulationError
-from openactive.vertex import _checks, _params, _rng, _t1
+from openactive.vertex import _checks, _kernel_vectors, _rng, _t1
 from openactive.vertex.mesh import MAX_SIDES, Mesh
 
 
@@ -65,11 +65,11 @@ def t1_transitions(mesh: Mesh, threshold: float = 0.02, length: float = 0.022,
     Raises:
         SimulationError: if a cell would exceed MAX_SIDES sides.
     """
-    fpar, _ = _params.pack(mesh.box, f=f, t1_threshold=threshold, t1_length=length)
+    fpar, _ = _kernel_vectors.pack(mesh.box, f=f, t1_threshold=threshold, t1_length=length)
     if tension is None:
-        model, tension = _params.MODEL_SPVM, np.zeros(0)
+        model, tension = _kernel_vectors.MODEL_SPVM, np.zeros(0)
     else:
-        model = _params.MODEL_JTVM
+        model = _kernel_vectors.MODEL_JTVM
     counters = np.zeros(2, dtype=np.int64)
     code, edge = _t1.t1_pass(mesh.positions, mesh.vertex_neighbours, mesh.vertex_cells,
                              mesh.vertex_edges, mesh.cell_vertices, mesh.cell_sides,

@@ -128,3 +128,18 @@ def test_static_structure_factor_accumulates_like_the_function():
     assert (again.q_max, again.dq, again.eps) == (6.0, 0.05, 1e-12)
     with pytest.raises(ValueError, match="q_max"):
         StaticStructureFactor(q_max=-1.0)
+
+
+def test_radial_average_counts():
+    rng = np.random.default_rng(6)
+    q = rng.uniform(-1, 1, (300, 2))
+    values = rng.uniform(0, 1, 300) + 1j * rng.uniform(0, 1, 300)
+    dq = 0.05
+    centres, mean = radial_average(q, values, dq)
+    c2, m2, n = radial_average(q, values, dq, counts=True)
+    np.testing.assert_array_equal(c2, centres)
+    np.testing.assert_array_equal(m2, mean)
+    qn = np.hypot(q[:, 0], q[:, 1])
+    expected = [np.count_nonzero(np.abs(qn - c) < dq / 2) for c in centres]
+    np.testing.assert_array_equal(n, expected)
+    assert n.dtype == np.int64 and n.sum() == len(q) and np.all(n >= 1)

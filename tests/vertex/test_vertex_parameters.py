@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from openactive.vertex import VertexEngine, VertexParameters, _params
+from openactive.vertex import VertexEngine, VertexParameters, _kernel_vectors
 
 BASE = dict(model="spvm", n_x=4, n_y=4, f=0.1, tau=5.0, dt=0.01)
 
@@ -50,17 +50,19 @@ def test_kernel_vectors_follow_the_formulas(model):
                          integrator="heun", remove_mean_force=False, seed=4)
     fpar, ipar = p.kernel_vectors((7.0, 8.0))
     expect = {
-        _params.F_LX: 7.0, _params.F_LY: 8.0, _params.F_KA: 2.0 / 1.5, _params.F_A0: 1.5,
-        _params.F_KP: 2.0, _params.F_P0: 3.6 * math.sqrt(1.5), _params.F_DTZ: 0.02 / 0.5,
-        _params.F_F: 0.3, _params.F_OU_DECAY: math.exp(-0.02 / 4.0),
-        _params.F_OU_KICK: 0.3 * math.sqrt(1 - math.exp(-0.04 / 4.0)),
-        _params.F_ANGLE_KICK: math.sqrt(2 * 0.7 * 0.02), _params.F_T1_THR: 0.03,
-        _params.F_T1_LEN: 0.04,
+        _kernel_vectors.F_LX: 7.0, _kernel_vectors.F_LY: 8.0, _kernel_vectors.F_KA: 2.0 / 1.5,
+        _kernel_vectors.F_A0: 1.5, _kernel_vectors.F_KP: 2.0,
+        _kernel_vectors.F_P0: 3.6 * math.sqrt(1.5), _kernel_vectors.F_DTZ: 0.02 / 0.5,
+        _kernel_vectors.F_F: 0.3, _kernel_vectors.F_OU_DECAY: math.exp(-0.02 / 4.0),
+        _kernel_vectors.F_OU_KICK: 0.3 * math.sqrt(1 - math.exp(-0.04 / 4.0)),
+        _kernel_vectors.F_ANGLE_KICK: math.sqrt(2 * 0.7 * 0.02), _kernel_vectors.F_T1_THR: 0.03,
+        _kernel_vectors.F_T1_LEN: 0.04,
     }
-    assert fpar.shape == (_params.N_FPAR,) and set(expect) == set(range(_params.N_FPAR))
+    n_fpar = _kernel_vectors.N_FPAR
+    assert fpar.shape == (n_fpar,) and set(expect) == set(range(n_fpar))
     for index, value in expect.items():
         assert fpar[index] == pytest.approx(value, rel=1e-14), index
-    assert ipar.tolist() == [_params.MODELS[model], _params.HEUN, 0]
+    assert ipar.tolist() == [_kernel_vectors.MODELS[model], _kernel_vectors.HEUN, 0]
 
 
 def test_engine_holds_its_parameters():

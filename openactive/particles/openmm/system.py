@@ -16,12 +16,12 @@ import openmm
 from integrators.active_brownian import ActiveBrownianIntegrator
 from integrators.pair_active_brownian import PairActiveBrownianIntegrator
 from openactive.errors import SceneError
-from openactive.parameters import DISK_MODELS
+from openactive.particles.family import DISKS
 from openactive.particles.model import DiskModel
 from openactive.particles.openmm import forces
 
 LZ = 4.0 * math.pi
-MODELS = DISK_MODELS
+MODELS = DISKS.models
 
 
 def _empty_system(m: DiskModel) -> openmm.System:
