@@ -53,6 +53,9 @@ GSD_INDEX = "trajectory.gsd.json"
 SNAPSHOT = "snapshot.png"
 STRUCTURE_FACTOR = "structure_factor.png"
 ANALYSIS = "analysis"
+ANALYSIS_SUMMARY = "summary.json"
+#: The arrays ``openactive analyze`` writes, ``analysis/<name>.npz``.
+ANALYSES = ("structure", "spectrum", "order", "correlation", "dynamics", "timeseries")
 
 #: The files a run writes at its top level (a fresh run refuses to overwrite any of them
 #: when the directory is not already one of ours).
@@ -226,8 +229,34 @@ class RunDirectory:
     def write_metadata(self, meta: dict) -> None:
         atomic_write_json(self.file(METADATA), meta)
 
-    def read_json(self, name: str) -> dict:
-        path = self.file(name)
+    # ----------------------------------------------------------------- what a run wrote
+    def metadata(self) -> dict:
+        """``metadata.json``: model, conventions, status, step count, time and wall time."""
+        return self._json(self.file(METADATA))
+
+    def analysis_summary(self) -> dict:
+        """``analysis/summary.json``: the scalars ``openactive analyze`` computed."""
+        return self._json(self.file(ANALYSIS) / ANALYSIS_SUMMARY)
+
+    def analysis(self, name: str) -> dict[str, np.ndarray]:
+        """``analysis/<name>.npz`` as a dict of arrays, ``name`` one of :data:`ANALYSES`
+        (each the output of that ``openactive analyze --what`` choice)."""
+        if name not in ANALYSES:
+            raise ValueError(f"analysis {name!r} is not one of {', '.join(ANALYSES)}")
+        path = self.file(ANALYSIS) / f"{name}.npz"
+        try:
+            with np.load(path) as data:
+                return {k: data[k] for k in data.files}
+        except (OSError, ValueError) as exc:
+            raise SimulationError(f"{str(path)!r} cannot be read ({exc}): run `openactive "
+                                  f"analyze {self.path} --what {name}` first") from None
+
+    def has_analysis(self, name: str) -> bool:
+        """Whether ``analysis/<name>.npz`` exists."""
+        return (self.file(ANALYSIS) / f"{name}.npz").is_file()
+
+    @staticmethod
+    def _json(path: Path) -> dict:
         try:
             return json.loads(path.read_text())
         except (OSError, ValueError) as exc:

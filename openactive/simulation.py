@@ -363,6 +363,22 @@ class Simulation:
             raise
         return sim
 
+    @classmethod
+    def open(cls, directory: str | Path, scene: Scene, progress: bool = False) -> Simulation:
+        """Run-or-resume: the Simulation of ``scene`` writing into ``directory``, resumed from
+        its checkpoint where it has one (a finished run then has no steps left), started
+        fresh where it has none (or only a start killed before its first checkpoint).
+
+        A directory whose checkpoint holds another scene is an error naming the keys that
+        differ (``threads`` may differ: it changes the speed, not the result); the directory
+        is left as it is.
+        """
+        d = RunDirectory(directory)
+        if d.has_checkpoint:
+            _same_scene(d, scene)
+            return cls.resume(d.path, progress=progress)
+        return cls(scene, output=d.path, progress=progress)
+
     def _save_checkpoint(self, status: str) -> None:
         assert self.directory is not None
         step = self.engine.step_count
@@ -466,6 +482,23 @@ def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation) -> 
     return GSDWriter(directory, trigger, scene=sim.scene.resolved(),
                      reference=sim.engine.reference(),
                      conventions={**sim.scene.conventions(), **sim.engine.metadata()})
+
+
+def _same_scene(directory: RunDirectory, scene: Scene) -> None:
+    """Refuse to continue a run of another scene in ``directory`` (its ``scene.toml``)."""
+    try:
+        stored = toml.loads(directory.file(layout.SCENE).read_text())
+    except (OSError, toml.TOMLDecodeError):
+        return  # resume checks the checkpoint's own scene against the directory
+    want = scene.resolved()
+    differ = sorted(k for k in set(stored) | set(want)
+                    if k != "threads" and stored.get(k) != want.get(k))
+    if differ:
+        raise SimulationError(
+            f"{str(directory.path)!r} holds a run of another scene (keys {', '.join(differ)} "
+            f"differ: {[stored.get(k) for k in differ]} there, "
+            f"{[want.get(k) for k in differ]} here); give another output directory, or move "
+            "this one away to start the new scene there")
 
 
 def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) -> None:

@@ -44,7 +44,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
     Args:
         directory: a run directory (any model).
         max_frames: most frames of the steady window to average; default the one
-            ``analyze`` uses (``pipeline.run.STATIC_FRAMES``), so both report the same Psi_6.
+            ``analyze`` uses (``pipeline.frames.STATIC_FRAMES``), so both report the same Psi_6.
         n_shells: shells of the small-q fit, default 10.
         dq: shell width of the radial average [1/length], default 0.01 (SPEC §4).
         figures: write ``snapshot.png`` and ``structure_factor.png``, default True.
@@ -54,8 +54,8 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         ``Psi_q0``, ``q0``, ``u2`` [length^2], ``S_small_q`` (the fit of
         :func:`small_q_slope`), ``files``.
     """
-    from openactive.pipeline import default_q_max, spread, steady_window
-    from openactive.pipeline.run import STATIC_FRAMES, STEADY_FRACTION
+    from openactive.pipeline import default_q_max
+    from openactive.pipeline.frames import STATIC_FRAMES, STEADY_FRACTION, spread, steady_window
     from openactive.trajectory.reader import Trajectory
 
     directory = Path(directory)

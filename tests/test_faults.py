@@ -96,7 +96,7 @@ def test_sigint_at_a_random_moment_then_resume_is_bit_identical(model, tmp_path)
     code, out, err = _finish(proc)
     assert code == 130, (out, err)
     assert "openactive resume" in err and "Traceback" not in err
-    meta = RunDirectory(part).read_json("metadata.json")
+    meta = RunDirectory(part).metadata()
     assert meta["status"] == "interrupted" and 0 < meta["step_count"] < LONG[model]["steps"]
     resumed = _cli("resume", str(part), "-q", "--no-snapshot")
     code, _, err = _finish(resumed)
@@ -273,7 +273,7 @@ def test_os_errors_while_writing_are_clean_cli_errors(tmp_path, capsys, monkeypa
                       "--no-snapshot")
     assert code == 2 and "000002.npz" in err and os.strerror(code_) in err, err
     assert "Traceback" not in err
-    meta = RunDirectory(tmp_path / "r").read_json("metadata.json")
+    meta = RunDirectory(tmp_path / "r").metadata()
     assert meta["status"].startswith("failed") and os.strerror(code_) in meta["status"]
 
 
@@ -364,16 +364,16 @@ def test_analyze_does_what_it_can_on_a_short_run_and_says_what_it_skipped(tmp_pa
                           output=out).run()
     code, err = _main(capsys, "analyze", str(out), "-q")
     assert code == 0 and "skipped dynamics: needs at least 2 frames" in err, err
-    summary = RunDirectory(out).read_json("analysis/summary.json")
+    summary = RunDirectory(out).analysis_summary()
     assert "dynamics" in summary["skipped"] and summary["Psi_6"] > 0.9
     code, err = _main(capsys, "analyze", str(out), "-q", "--steady-fraction", "0")
-    summary = RunDirectory(out).read_json("analysis/summary.json")
+    summary = RunDirectory(out).analysis_summary()
     assert code == 0 and summary["skipped"] == {} and (out / "analysis" / "dynamics.npz").is_file()
 
 
 def test_analyze_notes_an_unfinished_run_and_refuses_a_running_one(tmp_path, capsys):
     out = _finished(tmp_path)
-    meta = RunDirectory(out).read_json("metadata.json")
+    meta = RunDirectory(out).metadata()
     RunDirectory(out).write_metadata({**meta, "status": "interrupted"})
     code, err = _main(capsys, "analyze", str(out), "-q", "--what", "structure")
     assert code == 0 and "not finished (status: interrupted)" in err

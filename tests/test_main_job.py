@@ -92,9 +92,9 @@ def test_run_summary_of_a_disk_run(tmp_path):
 
 def test_the_closing_summary_and_analyze_report_one_psi6(tmp_path):
     """One run, one Psi_6: the summary ``openactive run`` prints and ``analyze`` average the
-    same frames (``pipeline.run.STATIC_FRAMES`` of the steady window) the same way."""
+    same frames (``pipeline.frames.STATIC_FRAMES`` of the steady window) the same way."""
     from openactive.pipeline import analyze_run
-    from openactive.pipeline.run import STATIC_FRAMES
+    from openactive.pipeline.frames import STATIC_FRAMES
 
     scene = openactive.Scene(model="pabp", n_x=8, n_y=8, f=0.1, seed=3, steps=1400,
                              output_every=10, checkpoint_every=700)

@@ -25,16 +25,15 @@ up to ``movie_frames`` frames over the whole run. S(q) reaches ``q_max``, by def
 lattice, so q0 is found for disks, tissues and the harmonic lattice alike.
 """
 
+from openactive.pipeline.frames import STATIC_FRAMES, STEADY_FRACTION, spread, steady_window
 from openactive.pipeline.run import (
     DEFAULT_WHAT,
     Q_MAX_MARGIN,
     WHAT,
     analyze_run,
     default_q_max,
-    spread,
-    steady_window,
     validate_what,
 )
 
-__all__ = ["DEFAULT_WHAT", "Q_MAX_MARGIN", "WHAT", "analyze_run", "default_q_max", "spread",
-           "steady_window", "validate_what"]
+__all__ = ["DEFAULT_WHAT", "Q_MAX_MARGIN", "STATIC_FRAMES", "STEADY_FRACTION", "WHAT",
+           "analyze_run", "default_q_max", "spread", "steady_window", "validate_what"]

@@ -26,6 +26,7 @@ from openactive.analysis import (
 from openactive.atomic import atomic_save_npz
 from openactive.crystal import mean_distance
 from openactive.errors import SimulationError
+from openactive.pipeline.frames import spread
 from openactive.registry import ModelFamily, family
 from openactive.tissue import new_edges
 
@@ -132,7 +133,6 @@ def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> di
     """C_6(r) and C_q0(r) over at most ``n_frames`` static frames, with each frame's pair
     counts and sums per bin (``pair_counts (T, n_bins)``, ``pair_sums (T, n_bins, 2)``, C_6
     then C_q0) and the bin width ``dr``: ``correlation.npz``."""
-    from openactive.pipeline.run import spread
 
     r_max_ = 0.5 * min(run.box) if r_max is None else float(r_max)
     dr_ = 0.1 * mean_distance(run.box, run.n) if dr is None else float(dr)

@@ -11,21 +11,15 @@ from pathlib import Path
 import numpy as np
 
 from openactive import checks
+from openactive import run_directory as layout
 from openactive.atomic import atomic_write_text
 from openactive.crystal import bragg_peak
 from openactive.errors import SimulationError
 from openactive.pipeline import measurements
+from openactive.pipeline.frames import STATIC_FRAMES, STEADY_FRACTION, spread, steady_window
 
 #: Valid names for ``what`` (and ``openactive analyze DIR --what ...``).
-WHAT: tuple[str, ...] = (
-    "structure",
-    "spectrum",
-    "order",
-    "correlation",
-    "dynamics",
-    "timeseries",
-    "movie",
-)
+WHAT: tuple[str, ...] = (*layout.ANALYSES, "movie")
 #: What ``what=None`` runs: everything but the movie (slow to render at large N).
 DEFAULT_WHAT: tuple[str, ...] = tuple(w for w in WHAT if w != "movie")
 #: Default q_max of S(q), in units of the first Bragg peak 4 pi / (sqrt(3) a) of the reference
@@ -81,13 +75,6 @@ class RunData:
     @property
     def n(self) -> int:
         return int(self.positions.shape[1])
-
-
-#: the frames every static average uses, ``analyze`` and the closing summary of ``run`` alike
-#: (so a run reports one Psi_6): at most STATIC_FRAMES of the steady window, which starts at
-#: STEADY_FRACTION of the frames
-STATIC_FRAMES = 50
-STEADY_FRACTION = 0.5
 
 
 def analyze_run(
@@ -162,7 +149,7 @@ def analyze_run(
         if traj.times is not None
         else np.arange(n_frames, dtype=np.float64)
     )
-    out = directory / "analysis"
+    out = directory / layout.ANALYSIS
     out.mkdir(exist_ok=True)
     steady = steady_window(n_frames, steady_fraction)
     run = RunData(
@@ -211,11 +198,11 @@ def analyze_run(
             skipped[name] = str(why)
     summary["skipped"] = skipped
 
-    summary_path = out / "summary.json"
+    summary_path = out / layout.ANALYSIS_SUMMARY
     files = [str(p.relative_to(directory)) for p in [*run.files, summary_path]]
     # an analysis of some measurements keeps the scalars an earlier run wrote for the others
     previous = _previous_summary(summary_path)
-    previous.pop("directory", None)  # written by earlier versions: an absolute path
+    previous.pop("directory", None)  # an absolute path: not carried over
     done = [w for w in WHAT if w in set(previous.get("what", [])) | set(names)]
     merged = {**previous, **summary, "what": done,
               "files": sorted(set(previous.get("files", [])) | set(files))}
@@ -255,18 +242,3 @@ def _checked(traj, directory: Path) -> tuple[np.ndarray, tuple[float, float], np
     if not (np.isfinite(Lx) and np.isfinite(Ly) and Lx > 0 and Ly > 0):
         raise SimulationError(f"{str(directory / 'reference.npz')!r}: bad box {traj.box!r}")
     return pos.astype(np.float64, copy=False), (float(Lx), float(Ly)), ref
-
-
-def steady_window(n_frames: int, steady_fraction: float = 0.5) -> np.ndarray:
-    """Indices of the frames from ``steady_fraction`` of the run on (at least the last)."""
-    start = min(int(np.floor(steady_fraction * n_frames)), n_frames - 1)
-    return np.arange(start, n_frames)
-
-
-def spread(indices: np.ndarray, at_most: int) -> np.ndarray:
-    """At most ``at_most`` entries of ``indices``, evenly spread, always keeping the last."""
-    indices = np.asarray(indices)
-    if indices.size <= at_most:
-        return indices
-    pick = np.unique(np.round(np.linspace(0, indices.size - 1, int(at_most))).astype(int))
-    return indices[pick]

@@ -29,7 +29,7 @@ from urllib.parse import urlparse
 
 from openactive import threads as _threads
 from openactive.atomic import atomic_write_json
-from openactive.run_directory import SCENE, RunDirectory
+from openactive.run_directory import RunDirectory
 from openactive.sweep import results as _results
 from openactive.sweep.progress import Progress
 from openactive.sweep.spec import Point, SweepSpec
@@ -71,12 +71,7 @@ def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
         out["threads"] = _threads.configure(keys["threads"])
         point = Scene.from_dict(keys)
         _wait_until_unlocked(d, LOCK_WAIT_S)
-        if RunDirectory(d).has_checkpoint:
-            _check_same_scene(d, point)
-            sim = Simulation.resume(d)
-        else:  # fresh, or a start killed before its first checkpoint (cleared by the run)
-            sim = Simulation(point, output=d)
-        with sim:  # releases the run directory's lock when done
+        with Simulation.open(d, point) as sim:  # releases the run directory's lock when done
             sim.run()
         summary = analyze_run(d, what=what, progress=False, figures=figures)
     except Exception as exc:  # noqa: BLE001 - a failing point is reported, never fatal
@@ -111,24 +106,6 @@ def _wait_until_unlocked(directory: Path, timeout: float) -> None:
     probe = RunDirectory(directory)
     probe.lock(wait=timeout)
     probe.unlock()
-
-
-def _check_same_scene(directory: Path, scene) -> None:
-    """A checkpoint of another scene (the sweep file changed) is an error, not a resume."""
-    from openactive import toml
-
-    try:
-        stored = toml.loads((directory / SCENE).read_text())
-    except (OSError, toml.TOMLDecodeError):
-        return
-    want = scene.resolved()
-    differ = sorted(k for k in set(stored) | set(want)
-                    if k != "threads" and stored.get(k) != want.get(k))
-    if differ:
-        raise ValueError(f"{str(directory)!r} holds a run of another scene (keys "
-                         f"{', '.join(differ)} differ: {[stored.get(k) for k in differ]} there, "
-                         f"{[want.get(k) for k in differ]} here); remove the directory to "
-                         "start that point again")
 
 
 def _threads_here(threads_by_host: Mapping[str, int] | None) -> int | None:
