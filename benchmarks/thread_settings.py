@@ -28,10 +28,10 @@ from _results import machine, write_section  # noqa: E402
 
 #: name -> (environment additions, scene threads: None = unset, "cores" = every core); the
 #: library default is what a user gets with nothing set. The others are the alternatives the
-#: choice was made among, and the default before it (every core, GNU OpenMP's spinning wait).
+#: choice was made among, among them every core with GNU OpenMP's spinning wait.
 CONFIGS: dict[str, tuple[dict[str, str], int | str | None]] = {
     "library default (adaptive wait policy)": ({}, None),
-    "all cores (the default before)": ({"OPENACTIVE_WAIT_POLICY": "default"}, "cores"),
+    "all cores, spinning waits": ({"OPENACTIVE_WAIT_POLICY": "default"}, "cores"),
     "all cores, OMP_WAIT_POLICY=PASSIVE": ({"OMP_WAIT_POLICY": "PASSIVE"}, "cores"),
     "all cores, GOMP_SPINCOUNT=100000": ({"GOMP_SPINCOUNT": "100000"}, "cores"),
     "all cores, workqueue layer": ({"NUMBA_THREADING_LAYER": "workqueue"}, "cores"),
@@ -124,7 +124,7 @@ def main() -> None:
     med = {key: statistics.median(v) for key, v in rates.items()}
     best_alt = max(med[("one thread", "contended")],
                    med[("all cores, OMP_WAIT_POLICY=PASSIVE", "contended")])
-    before = "all cores (the default before)"
+    spinning = "all cores, spinning waits"
     lines = [
         "## Thread settings on free and contended cores (`benchmarks/thread_settings.py`)", "",
         f"{machine()}; pABP, N = {args.side ** 2}, numba route, Euler; each configuration in "
@@ -133,7 +133,7 @@ def main() -> None:
         f"{time.perf_counter() - t_start:.0f} s. The first two rows are the same "
         "configuration on free cores: their ratio shows this machine's noise.",
         "", "| configuration | layer | threads and wait policy: free / contended | "
-        "free [particle-steps/s] | contended | free / before | "
+        "free [particle-steps/s] | contended | free / spinning | "
         "contended / best of (one thread, PASSIVE) |",
         "|---|---|---|---:|---:|---:|---:|"]
     for name in CONFIGS:
@@ -143,7 +143,7 @@ def main() -> None:
             f"{threads_seen[(name, 'free')]} / {threads_seen[(name, 'contended')]} | "
             f"{med[(name, 'free')]:.3e} | "
             f"{med[(name, 'contended')]:.3e} | "
-            f"{med[(name, 'free')] / med[(before, 'free')]:.2f} | "
+            f"{med[(name, 'free')] / med[(spinning, 'free')]:.2f} | "
             f"{med[(name, 'contended')] / best_alt:.2f} |")
     text = "\n".join(lines)
     print(text)

@@ -109,11 +109,6 @@ class Scene:
         return self.n_x * self.n_y
 
     @property
-    def tau_value(self) -> float:
-        """tau [time] (kept for callers of the flat scene; the same as ``tau``)."""
-        return float(self.tau)
-
-    @property
     def D_r_value(self) -> float:
         """D_r with the default 1/(2 tau) filled in [1/time] (disks, SPVM)."""
         D_r = self._values.get("D_r")

@@ -173,7 +173,7 @@ class VertexEngine(TissueObservables):
         """
         try:
             return cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
-                       f=scene.force_prefactor * scene.f, tau=scene.tau_value, dt=scene.dt,
+                       f=scene.force_prefactor * scene.f, tau=scene.tau, dt=scene.dt,
                        s0=scene.s0, k=scene.k, A0=scene.A0, zeta=scene.zeta,
                        t1_threshold=scene.t1_threshold, t1_length=scene.t1_length,
                        D_r=scene.D_r_value, integrator=scene.integrator,
