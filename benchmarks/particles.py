@@ -13,7 +13,8 @@ LAMMPS runs with 2 MPI ranks or with 1 rank x 2 OpenMP threads, whichever is fas
 
 On the CPU the targets apply to the route ``route = "auto"`` picks there, ``numba``;
 the ``fused`` route (OpenMM with the Numba pair pass behind PythonForce) is measured in the
-same run, and the numba row's "vs fused" column is the ratio of the two rows' ratios to the baseline.
+same run, and the numba row's "vs fused" column is the ratio of the two rows' ratios to the
+baseline.
 """
 
 from __future__ import annotations
