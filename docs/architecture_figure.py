@@ -12,30 +12,36 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch  # noqa: E402
 
 BOXES = [  # (x, y, w, h, title, body)
-    (0.2, 5.0, 2.4, 1.1, "Scene", "scene.py + parameters.py\nkeys per model, checked"),
-    (3.2, 5.0, 3.0, 1.1, "Engine (contract)", "engine.py: from_scene, run, state,\n"
-     "set_state, forces, checkpoint, restore"),
-    (6.8, 5.6, 2.6, 0.9, "particles/ + integrators/", "OpenMM disks: abp, pabp"),
-    (6.8, 4.5, 2.6, 0.9, "vertex/", "Numba tissues: jtvm, spvm"),
-    (6.8, 3.4, 2.6, 0.9, "lattice/", "exact harmonic lattice"),
-    (3.2, 3.0, 3.0, 1.2, "Simulation", "simulation.py: run loop, triggers,\n"
-     "writers, checkpoints, Ctrl-C, guards"),
-    (0.2, 3.0, 2.4, 1.2, "writers/", "frames (npz), dcd, gsd,\ncheckpoint; atomic.py"),
-    (0.2, 1.0, 2.4, 1.3, "RunDirectory", "run_directory.py: layout,\nmarker, lock, segments"),
-    (3.2, 1.0, 3.0, 1.3, "trajectory/", "reader.py, gsdfile.py:\nTrajectory.open(DIR)"),
-    (6.8, 1.0, 2.6, 1.3, "analysis/", "library: S(q), <|u_q|^2>,\npsi_6, C(r), MSD ..."),
-    (6.8, -0.8, 2.6, 1.1, "pipeline/ + figures/", "openactive analyze:\nsummary.json, PNGs"),
-    (3.2, -0.8, 3.0, 1.1, "crystal.py, checks.py", "ground floor: lattice geometry,\n"
-     "argument checks (every layer)"),
+    (0.2, 6.2, 2.6, 1.1, "Scene", "scene.py, keys.py:\nthe keys of a model, checked"),
+    (3.4, 6.2, 3.0, 1.1, "registry.py", "model families: keys, engines per\n"
+     "route, stability, linear response"),
+    (7.0, 6.9, 3.0, 0.9, "particles/family.py", "abp, pabp: numba_engine.py,\nopenmm/ routes"),
+    (7.0, 5.85, 3.0, 0.9, "vertex/family.py", "jtvm, spvm: engine.py,\nobservables.py, kernels"),
+    (7.0, 4.8, 3.0, 0.9, "lattice/family.py", "lattice: exact engine.py"),
+    (3.4, 4.4, 3.0, 1.2, "Simulation", "simulation.py: engine_class(model,\n"
+     "route), run loop, open(), writers"),
+    (0.2, 4.4, 2.6, 1.2, "writers/", "frames (npz), dcd, gsd,\ncheckpoint; atomic.py"),
+    (0.2, 2.4, 2.6, 1.3, "RunDirectory", "run_directory.py: layout,\nlock, segments, "
+     "readers"),
+    (3.4, 2.4, 3.0, 1.3, "trajectory/", "reader.py, gsdfile.py:\nTrajectory.open(DIR)"),
+    (7.0, 2.4, 3.0, 1.3, "analysis/", "library: S(q), <|u_q|^2>, psi_6,\nC(r), MSD, "
+     "statistics"),
+    (7.0, 0.6, 3.0, 1.2, "pipeline/ + figures/", "openactive analyze:\nsummary.json, PNGs"),
+    (3.4, 0.6, 3.0, 1.2, "study/ + sweep/", "the study's scenes: presets,\nparts, "
+     "measurements; Dask"),
+    (0.2, 0.6, 2.6, 1.2, "examples/", "one thin script per scene\nof the study"),
+    (7.0, 3.85, 3.0, 0.75, "theory/ + stability.py", "linear response, time-step bound"),
+    (0.2, -1.0, 9.8, 0.9, "ground floor", "errors.py, checks.py, atomic.py, crystal.py, "
+     "units.py (units, physical defaults), frame.py, trigger.py, threads.py, toml.py"),
 ]
-ARROWS = [((2.6, 5.55), (3.2, 5.55)), ((6.2, 5.55), (6.8, 6.05)), ((6.2, 5.4), (6.8, 4.95)),
-          ((6.2, 5.2), (6.8, 3.85)), ((4.7, 5.0), (4.7, 4.2)), ((3.2, 3.6), (2.6, 3.6)),
-          ((1.4, 3.0), (1.4, 2.3)), ((2.6, 1.65), (3.2, 1.65)), ((6.2, 1.65), (6.8, 1.65)),
-          ((8.1, 1.0), (8.1, 0.3))]
+ARROWS = [((2.8, 6.75), (3.4, 6.75)), ((6.4, 6.95), (7.0, 7.35)), ((6.4, 6.75), (7.0, 6.3)),
+          ((6.4, 6.55), (7.0, 5.25)), ((4.9, 6.2), (4.9, 5.6)), ((3.4, 5.0), (2.8, 5.0)),
+          ((1.5, 4.4), (1.5, 3.7)), ((2.8, 3.05), (3.4, 3.05)), ((6.4, 3.05), (7.0, 3.05)),
+          ((8.5, 2.4), (8.5, 1.8)), ((7.0, 1.2), (6.4, 1.2)), ((2.8, 1.2), (3.4, 1.2)), ((8.5, 4.6), (8.5, 4.8))]
 
 
 def main() -> None:
-    fig, ax = plt.subplots(figsize=(10, 7.2))
+    fig, ax = plt.subplots(figsize=(10.5, 8.4))
     for x, y, w, h, title, body in BOXES:
         ax.add_patch(FancyBboxPatch((x, y), w, h, boxstyle="round,pad=0.05", fc="#eef3fb",
                                     ec="#36598c", lw=1.2))
@@ -45,8 +51,8 @@ def main() -> None:
     for a, b in ARROWS:
         ax.add_patch(FancyArrowPatch(a, b, arrowstyle="-|>", mutation_scale=14, lw=1.3,
                                      color="#36598c"))
-    ax.set_xlim(0, 9.6)
-    ax.set_ylim(-1.0, 6.7)
+    ax.set_xlim(0, 10.2)
+    ax.set_ylim(-1.2, 8.0)
     ax.axis("off")
     ax.set_title("openactive: data flows one way (scene -> engine -> run -> trajectory -> "
                  "analysis -> figures)", fontsize=11)
