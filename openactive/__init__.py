@@ -1,6 +1,5 @@
 """openactive: simulate and analyse 2D active solids and tissues driven by pair-wise
-(action–reaction) and particle-wise active forces. The science is in SPEC.md; units in
-``openactive/units.py``."""
+(action–reaction) and particle-wise active forces. Units: ``openactive/units.py``."""
 
 # GNU OpenMP's wait policy is chosen before any OpenMP runtime loads: its default (spin, then
 # sleep) where the cores are free, PASSIVE where other jobs are running on them, unless the user
@@ -10,13 +9,40 @@ from openactive import threads as _threads
 
 _threads.choose_wait_policy()
 
+from typing import TYPE_CHECKING  # noqa: E402
+
 from openactive._version import __version__  # noqa: E402
 from openactive.errors import NotComputedError, SceneError, SimulationError  # noqa: E402
-from openactive.frame import Frame  # noqa: E402
-from openactive.scene import Scene  # noqa: E402
-from openactive.simulation import Simulation  # noqa: E402
-from openactive.sweep import Sweep  # noqa: E402
-from openactive.trajectory.reader import Trajectory  # noqa: E402
+
+if TYPE_CHECKING:  # pragma: no cover
+    from openactive.frame import Frame
+    from openactive.scene import Scene
+    from openactive.simulation import Simulation
+    from openactive.sweep import Sweep
+    from openactive.trajectory.reader import Trajectory
+
+#: The public classes, imported on first use (``import openactive`` itself stays light, so
+#: the command line answers Ctrl-C at start-up with one line, and a numba run loads no OpenMM).
+_LAZY = {"Frame": "openactive.frame", "Scene": "openactive.scene",
+         "Simulation": "openactive.simulation", "Sweep": "openactive.sweep",
+         "Trajectory": "openactive.trajectory.reader"}
+
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+    else:  # a subpackage, e.g. openactive.analysis
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module 'openactive' has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "Frame",

@@ -16,6 +16,9 @@ def _run(args: argparse.Namespace) -> int:
     from openactive.simulation import Simulation
 
     path = Path(args.scene) if args.scene else default_scene_path()
+    if args.output is not None and not args.output.strip():
+        raise ValueError("-o/--output is empty: give a run directory (or leave -o out for "
+                         f"./{path.stem if args.scene else 'openactive-run'})")
     scene = Scene.load(path)
     out = Path(args.output) if args.output else Path(path.stem if args.scene else "openactive-run")
     print(f"openactive: running {path} -> {out}/ ({scene.model}, N = {scene.n}, "
@@ -25,8 +28,17 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _resume(args: argparse.Namespace) -> int:
+    from openactive.run_directory import CHECKPOINT, RunDirectory
     from openactive.simulation import Simulation
 
+    target = Path(args.directory)
+    if target.is_file() and target.name == CHECKPOINT and RunDirectory(target.parent).is_run:
+        raise ValueError(f"{str(target)!r} is the checkpoint of the run directory "
+                         f"{str(target.parent)!r}: resume the directory (openactive resume "
+                         f"{target.parent}), so that its outputs continue")
+    if target.is_file():
+        raise ValueError(f"{str(target)!r} is a file: openactive resume continues a run "
+                         "directory (Simulation.resume reads a bare checkpoint file)")
     sim = Simulation.resume(args.directory, progress=not args.quiet)
     left = sim.scene.total_steps - sim.engine.step_count
     print(f"openactive: resuming {args.directory} at step {sim.engine.step_count} "
@@ -138,9 +150,11 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    handlers = {"run": _run, "resume": _resume, "analyze": _analyze, "sweep": _sweep}
+    """The ``openactive`` command: exit 0 on success, 1 if some sweep point failed, 2 on an
+    error (one line naming its cause), 130 on Ctrl-C at any moment (start-up included)."""
     try:
+        args = parser().parse_args(argv)
+        handlers = {"run": _run, "resume": _resume, "analyze": _analyze, "sweep": _sweep}
         return handlers[args.command](args)
     except (SceneError, SimulationError, ValueError) as exc:
         print(f"openactive: error: {exc}", file=sys.stderr)

@@ -66,6 +66,10 @@ SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")
 
 
+def _owned_top_level(name: str) -> bool:
+    return name in OWN_FILES or name == MARKER
+
+
 class RunDirectory:
     """A run directory on disk (layout in the module docstring).
 
@@ -144,25 +148,50 @@ class RunDirectory:
             "openactive_version": __version__})
 
     def _clear_aborted_start(self) -> None:
+        """Remove what a start killed before its first checkpoint wrote: its own files, at most
+        its first segment of each kind, its temporaries. More segments than that mean a lost
+        checkpoint, not an aborted start: refused, nothing deleted."""
+        later = self._later_segments()
+        if later:
+            raise SimulationError(self._lost_checkpoint(later))
         for name in OWN_FILES:
             if self.file(name).is_file():
                 self.file(name).unlink()
         self.truncate(0)
-        remove_stale_temporaries(self.path)
+        self._remove_temporaries()
+
+    def _remove_temporaries(self) -> None:
+        """The run's own interrupted atomic writes (never another file); under the lock."""
+        remove_stale_temporaries(self.path, _owned_top_level)
+        for kind in SEGMENT_KINDS:
+            remove_stale_temporaries(self.path / kind, lambda name: bool(_SEGMENT.match(name)))
+
+    def _later_segments(self) -> list[Path]:
+        """Segments past the first of each kind (a start dies before it writes a second)."""
+        return [p for kind in SEGMENT_KINDS for p in self.segments(kind) if int(p.name[:6]) > 0]
+
+    def _lost_checkpoint(self, later: list[Path]) -> str:
+        return (f"{str(self.path)!r} holds trajectory segments past the first ("
+                f"{', '.join(p.name for p in later[:3])}{', ...' if len(later) > 3 else ''}) "
+                f"but no {CHECKPOINT}: its checkpoint is lost, so the run cannot be continued "
+                f"exactly. Its frames are still readable (`openactive analyze {self.path}`); "
+                "to run the scene again, give another output directory (this one is left as "
+                "it is)")
 
     def open_existing(self) -> None:
         """Lock an existing run for resuming (a directory without a checkpoint is refused)."""
         if not self.path.is_dir():
             raise SimulationError(f"{str(self.path)!r} is not a directory")
         if not self.has_checkpoint:
+            later = self._later_segments()
+            if self.file(MARKER).is_file() and later:
+                raise SimulationError(self._lost_checkpoint(later))
             what = ("a run that stopped before its first checkpoint; start it again with "
-                    "`openactive run SCENE -o DIR`") if self.file(MARKER).is_file() \
-                else "no openactive run"
+                    f"`openactive run SCENE -o {self.path}` (it writes over nothing but that "
+                    "start)") if self.file(MARKER).is_file() else "no openactive run"
             raise SimulationError(f"{str(self.path)!r} holds no {CHECKPOINT}: {what}")
         self.lock()
-        remove_stale_temporaries(self.path)
-        for kind in SEGMENT_KINDS:
-            remove_stale_temporaries(self.path / kind)
+        self._remove_temporaries()
 
     def lock(self, wait: float = 0.0) -> None:
         """Take the exclusive lock of the directory. Another process holding it is an error

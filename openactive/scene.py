@@ -220,6 +220,11 @@ def _cross_check(v: dict[str, Any]) -> None:
                          f"largest supported N = {scene_keys.MAX_SITES}")
     if v["steps"] is not None and v["duration"] is not None:
         raise SceneError("scene keys 'steps' and 'duration' are both set; give only one")
+    most = int(registry.keys_of(v["model"])["steps"].high)
+    if v["duration"] is not None and not v["duration"] / v["dt"] <= most:
+        raise SceneError(f"scene key 'duration' = {v['duration']:g} is "
+                         f"{v['duration'] / v['dt']:.3g} steps of dt = {v['dt']:g}; allowed: "
+                         f"duration / dt <= {most:.0e} (the bound of 'steps')")
     if v["duration"] is not None and round(v["duration"] / v["dt"]) < 1:
         raise SceneError(f"scene key 'duration' = {v['duration']} is shorter than one step "
                          f"(dt = {v['dt']}): the run would take 0 steps")

@@ -20,6 +20,7 @@ Example:
     1
     >>> threads.current()
     1
+    >>> import numba
     >>> threads.configure(None) == min(threads.available(), numba.config.NUMBA_NUM_THREADS)
     True
 """
@@ -30,8 +31,6 @@ import os
 import statistics
 import sys
 import time
-
-import numba
 
 _in_force: int | None = None
 
@@ -146,6 +145,8 @@ def configure(threads: int | None) -> int:
         raise ValueError(f"threads = {threads!r} must be None (all cores) or an integer >= 1")
     else:
         wanted = threads
+    import numba  # here, so that ``import openactive`` stays light (a Ctrl-C at start-up)
+
     n = min(wanted, numba.config.NUMBA_NUM_THREADS)
     numba.set_num_threads(n)
     _in_force = n
@@ -165,6 +166,8 @@ def current() -> int:
     it to Numba in the calling thread if that thread's setting differs."""
     if _in_force is None:
         return configure(None)
+    import numba
+
     if numba.get_num_threads() != _in_force:
         numba.set_num_threads(_in_force)
     return _in_force

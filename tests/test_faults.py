@@ -174,16 +174,60 @@ def test_a_run_never_overwrites_a_users_files(tmp_path, name) -> None:
 
 def test_a_start_killed_before_its_first_checkpoint_can_be_run_again(tmp_path) -> None:
     out = tmp_path / "r"
-    openactive.Simulation(_small(), output=out).run()
+    with openactive.Simulation(_small(), output=out) as sim:
+        sim.run()
     for name in ("checkpoint.npz", "metadata.json"):
-        (out / name).unlink()  # as if killed right after the reference was written
-    (out / ".reference.npz.a1b2c3.tmp").write_bytes(b"half")
+        (out / name).unlink()  # as if killed while writing its first checkpoint
+    for kind in ("frames", "trajectory"):
+        for seg in (out / kind).glob("00000[1-9].*"):
+            seg.unlink()
+    ours = out / ".reference.npz.oa-4242-a1b2c3.tmp"
+    ours.write_bytes(b"half")
     with pytest.raises(SimulationError, match="stopped before its first checkpoint"):
         openactive.Simulation.resume(out)
-    sim = openactive.Simulation(_small(), output=out)  # starts it again, cleanly
-    sim.run()
-    assert not (out / ".reference.npz.a1b2c3.tmp").exists()
+    with openactive.Simulation(_small(), output=out) as sim:  # starts it again, cleanly
+        sim.run()
+    assert not ours.exists()
     assert len(openactive.Trajectory.open(out)) == 7
+
+
+def test_a_lost_checkpoint_is_named_and_nothing_is_deleted(tmp_path) -> None:
+    """Segments past the first and no checkpoint: neither resume nor a new run into the
+    directory continues or deletes anything, and no message advises deleting data."""
+    out = tmp_path / "r"
+    with openactive.Simulation(_small(), output=out) as sim:
+        sim.run()
+    (out / "checkpoint.npz").unlink()
+    before = sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+    for attempt in (lambda: openactive.Simulation.resume(out),
+                    lambda: openactive.Simulation(_small(), output=out)):
+        with pytest.raises(SimulationError, match="its checkpoint is lost") as err:
+            attempt()
+        assert "another output directory" in str(err.value)
+        assert "delete" not in str(err.value) and "openactive run" not in str(err.value)
+    assert sorted(str(p.relative_to(out)) for p in out.rglob("*")) == before
+
+
+def test_a_run_deletes_only_its_own_temporary_files(tmp_path) -> None:
+    """Users' .tmp files survive a resume; the run's own interrupted writes (its pid/token
+    pattern, a name it owns) do not."""
+    out = tmp_path / "r"
+    sim = openactive.Simulation(_small(), output=out)
+    sim.run(150)
+    sim.directory.unlock()  # as if its process had died here
+    users = [out / ".mynotes.tmp", out / "frames" / ".keep.tmp", out / "notes.tmp",
+             out / ".scene.toml.backup.tmp", out / ".mydata.npz.oa-12-abc.tmp"]
+    ours = [out / ".metadata.json.oa-12-x1y2z3.tmp", out / "frames" / ".000003.npz.oa-7-q9.tmp"]
+    for p in users + ours:
+        p.write_text("x")
+    with openactive.Simulation.resume(out) as resumed:
+        resumed.run()
+    assert all(p.read_text() == "x" for p in users)
+    assert not any(p.exists() for p in ours)
+    from openactive.atomic import atomic_path
+
+    with atomic_path(out / "extra.json") as tmp:  # what this process writes has its pid
+        assert f".oa-{os.getpid()}-" in tmp.name
 
 
 # ------------------------------------------------------------------ corrupt directories
@@ -247,7 +291,7 @@ def test_paths_that_are_not_what_they_should_be_are_one_line_errors(tmp_path, ca
         (["run", str(tmp_path), "-o", str(tmp_path / "o"), "-q"], "is a directory"),
         (["run", str(tmp_path / "missing.toml"), "-q"], "does not exist"),
         (["resume", str(tmp_path / "nothing"), "-q"], "does not exist"),
-        (["resume", str(scene), "-q"], "corrupt or unreadable"),
+        (["resume", str(scene), "-q"], "is a file: openactive resume continues a run directory"),
     ):
         code, err = _main(capsys, *argv)
         assert code == 2 and pattern in err and "Traceback" not in err, (argv, err)

@@ -18,6 +18,32 @@ from openactive.analysis._compute import Compute
 from openactive.analysis._fft import nudft2d
 from openactive.analysis.system import from_system
 
+#: Most wavevectors of one S(q) grid (each costs ~64 bytes of grid arrays, and a Fourier sum
+#: over every particle): 2^24 is ~1 GiB.
+MAX_WAVEVECTORS = 1 << 24
+
+
+def max_q_max(box: tuple[float, float]) -> float:
+    """The largest q_max [1/length] whose grid stays within :data:`MAX_WAVEVECTORS`: the
+    rectangle ``|m| <= q_max Lx / 2 pi``, ``|n| <= q_max Ly / 2 pi`` holds about
+    ``q_max^2 Lx Ly / pi^2`` points."""
+    Lx, Ly = _box(box)
+    return float(np.pi * np.sqrt(MAX_WAVEVECTORS / (Lx * Ly)))
+
+
+def check_q_max(box: tuple[float, float], q_max: float) -> float:
+    """``q_max`` checked against the grid-size bound (a ValueError naming the bound)."""
+    if not np.isfinite(q_max) or q_max <= 0:
+        raise ValueError(f"q_max must be a finite number > 0 [1/length], got {q_max!r}")
+    most = max_q_max(box)
+    if q_max > most:
+        Lx, Ly = _box(box)
+        count = q_max * q_max * Lx * Ly / np.pi**2
+        raise ValueError(f"q_max = {q_max:g} gives ~{count:.2g} wavevectors in this "
+                         f"{Lx:g} x {Ly:g} box (~{count * 64 / 2**30:.3g} GiB); allowed: "
+                         f"q_max <= {most:.4g} [1/length] ({MAX_WAVEVECTORS} wavevectors)")
+    return float(q_max)
+
 
 def reciprocal_grid(box: tuple[float, float], q_max: float) -> tuple[np.ndarray, np.ndarray]:
     """Every wavevector ``q = 2 pi (m / Lx, n / Ly)`` with ``0 < |q| <= q_max``.
@@ -31,8 +57,7 @@ def reciprocal_grid(box: tuple[float, float], q_max: float) -> tuple[np.ndarray,
         ``(m, n)``, and ``(M, 2)`` integer ``(m, n)``.
     """
     Lx, Ly = _box(box)
-    if not np.isfinite(q_max) or q_max <= 0:
-        raise ValueError(f"q_max must be a finite number > 0 [1/length], got {q_max!r}")
+    check_q_max(box, q_max)
     m_max = int(np.floor(q_max * Lx / (2.0 * np.pi) + 1e-9))
     n_max = int(np.floor(q_max * Ly / (2.0 * np.pi) + 1e-9))
     m, n = np.meshgrid(np.arange(-m_max, m_max + 1), np.arange(-n_max, n_max + 1), indexing="ij")

@@ -12,6 +12,7 @@ import numpy as np
 
 from openactive import checks
 from openactive import run_directory as layout
+from openactive.analysis.structure import check_q_max
 from openactive.atomic import atomic_write_text
 from openactive.crystal import bragg_peak
 from openactive.errors import SimulationError
@@ -143,6 +144,7 @@ def analyze_run(
     directory = Path(directory)
     traj = Trajectory.open(directory)
     pos, box, ref = _checked(traj, directory)
+    q_max_ = default_q_max(box, traj.n_x) if q_max is None else check_q_max(box, float(q_max))
     n_frames = pos.shape[0]
     times = (
         np.asarray(traj.times, dtype=np.float64)
@@ -159,7 +161,6 @@ def analyze_run(
         movie=spread(np.arange(n_frames), movie_frames),
         figures=figures, progress=progress,
     )  # fmt: skip
-    q_max_ = default_q_max(box, traj.n_x) if q_max is None else float(q_max)
     summary: dict = {
         "model": traj.model,
         "N": run.n,

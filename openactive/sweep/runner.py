@@ -40,6 +40,27 @@ LOCK_WAIT_S = 60.0
 
 
 # ------------------------------------------------------------------------------- one run
+#: Most LocalCluster workers per core (each is a process running one point at a time).
+MAX_WORKERS_PER_CORE = 4
+#: Seconds to wait for an existing scheduler to answer.
+CONNECT_TIMEOUT_S = 10.0
+#: The address schemes of a Dask scheduler.
+SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+
+def _check_address(address: Any) -> None:
+    """A scheduler address must look like ``tcp://HOST:PORT`` (refused before any work)."""
+    text = str(address)
+    scheme, sep, rest = text.partition("://")
+    host, colon, port = rest.rpartition(":")
+    if not isinstance(address, str) or not sep or scheme not in SCHEMES or (
+            scheme != "inproc" and not (colon and host and port.isdigit()
+                                        and 0 < int(port) < 65536)):
+        raise ValueError(f"scheduler = {address!r} is not a Dask scheduler address; allowed: "
+                         f"{'|'.join(SCHEMES)}://HOST:PORT (PORT 1-65535), or a "
+                         "distributed.Client")
+
+
 def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
               threads_by_host: Mapping[str, int] | None, what: list[str] | None,
               figures: bool) -> dict[str, Any]:
@@ -194,12 +215,18 @@ class Sweep:
         else:
             self.spec = SweepSpec.load(spec)
         if workers is not None:
-            if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-                raise ValueError(f"workers = {workers!r} must be an integer >= 1")
+            most = MAX_WORKERS_PER_CORE * _threads.available()
+            if isinstance(workers, bool) or not isinstance(workers, int) or \
+                    not 1 <= workers <= most:
+                raise ValueError(f"workers = {workers!r} is out of range; allowed: 1 <= workers "
+                                 f"<= {most} ({MAX_WORKERS_PER_CORE} per core of this "
+                                 "machine; a larger cluster is given by scheduler=ADDRESS)")
             if scheduler is not None:
                 raise ValueError("give workers (for a LocalCluster) or scheduler (an existing "
                                  "cluster), not both")
         self.output = Path(output)
+        if scheduler is not None and not hasattr(scheduler, "submit"):
+            _check_address(scheduler)
         self.workers = workers
         self.scheduler = scheduler
         self.progress = progress
@@ -259,7 +286,6 @@ class Sweep:
         Returns:
             The :class:`SweepResult`; ``.ok`` is False if a point failed.
         """
-        self.output.mkdir(parents=True, exist_ok=True)
         rows: dict[str, dict[str, Any]] = {}
         todo: list[Point] = []
         skipped: list[str] = []
@@ -282,6 +308,7 @@ class Sweep:
             for name, row in self._compute(todo, bar, len(rows), n_failed):
                 rows[name] = row
         bar.close()
+        self.output.mkdir(parents=True, exist_ok=True)
         return self._write([rows[p.name] for p in self.points], skipped)
 
     def _row(self, p: Point) -> dict[str, Any]:
@@ -294,7 +321,12 @@ class Sweep:
         if self.scheduler is not None:
             if isinstance(self.scheduler, Client):
                 return self.scheduler, None, False
-            return Client(self.scheduler), None, True
+            try:
+                return Client(self.scheduler, timeout=CONNECT_TIMEOUT_S), None, True
+            except (OSError, TimeoutError) as exc:
+                raise ValueError(f"cannot reach the Dask scheduler at {self.scheduler!r} "
+                                 f"within {CONNECT_TIMEOUT_S:g} s ({exc}); start it, or check "
+                                 "the address") from None
         import logging
 
         cluster = LocalCluster(n_workers=self.workers or _threads.available(),
@@ -304,6 +336,7 @@ class Sweep:
 
     def _compute(self, todo: list[Point], bar: Progress, done: int, failed: int):
         client, cluster, own = self._client()
+        self.output.mkdir(parents=True, exist_ok=True)  # once there is a cluster to run on
         try:
             hosts = threads_per_host(client)
             futures = {}
