@@ -78,7 +78,10 @@ def nudft2d(
     Lx, Ly = float(box[0]), float(box[1])
     shape = (2 * int(m_max) + 1, 2 * int(n_max) + 1)
     n = frames.shape[1]
-    plan = finufft.Plan(1, shape, n_trans=1, eps=eps, isign=-1, nthreads=n_threads())
+    # one thread: the multithreaded spreader adds subgrids in thread order, so its sums differ
+    # run to run in the last digit; single-threaded the transform is bit-reproducible (and on
+    # shared cores faster: 10 ms against 39 ms per frame at N = 16384 here)
+    plan = finufft.Plan(1, shape, n_trans=1, eps=eps, isign=-1, nthreads=1)
     strengths = np.ones(n, dtype=np.complex128)
     out = np.empty((frames.shape[0],) + shape, dtype=np.complex128)
     for t, frame in enumerate(frames):

@@ -46,10 +46,27 @@ class DCDWriter(SegmentWriter):
         box = np.array(frames[0].box + (1.0,), dtype=np.float32) * NM_TO_ANGSTROM
         import mdtraj  # here, not at import: mdtraj imports OpenMM, which a numba run avoids
 
-        with atomic_path(self.directory.segment(TRAJECTORY, segment)) as tmp, \
-                mdtraj.formats.DCDTrajectoryFile(str(tmp), "w", force_overwrite=True) as dcd:
-            dcd.write(xyz, cell_lengths=np.tile(box, (len(frames), 1)),
-                      cell_angles=np.full((len(frames), 3), 90.0, dtype=np.float32))
+        with atomic_path(self.directory.segment(TRAJECTORY, segment)) as tmp:
+            with mdtraj.formats.DCDTrajectoryFile(str(tmp), "w", force_overwrite=True) as dcd:
+                dcd.write(xyz, cell_lengths=np.tile(box, (len(frames), 1)),
+                          cell_angles=np.full((len(frames), 3), 90.0, dtype=np.float32))
+            remove_creation_time(tmp)
+
+
+#: What replaces the DCD plugin's "REMARKS Created <date> at <time>" title line, so that two
+#: identical runs write identical bytes.
+DCD_REMARK = b"REMARKS written by openactive"
+
+
+def remove_creation_time(path: Path) -> None:
+    """Overwrite the wall-clock time the DCD plugin writes into a DCD's title block (one
+    80-character title line) with :data:`DCD_REMARK`; the rest of the file is unchanged."""
+    with open(path, "r+b") as handle:
+        head = handle.read(512)
+        at = head.find(b"REMARKS Created")
+        if at >= 0:
+            handle.seek(at)
+            handle.write(DCD_REMARK.ljust(80))
 
 
 def write_topology(path: Path, positions: np.ndarray, box: tuple[float, float]) -> None:
@@ -69,6 +86,8 @@ def write_topology(path: Path, positions: np.ndarray, box: tuple[float, float]) 
         pdb = tmp.with_suffix(".pdb")  # mdtraj picks the format from the suffix
         try:
             traj.save_pdb(str(pdb))
-            pdb.replace(tmp)
+            # mdtraj's first REMARK carries today's date: dropped, so identical runs match
+            lines = pdb.read_text().splitlines(keepends=True)
+            tmp.write_text("".join(x for x in lines if not x.startswith("REMARK   1 CREATED")))
         finally:
             pdb.unlink(missing_ok=True)
