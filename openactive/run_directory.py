@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import datetime
 import errno
+import hashlib
 import json
 import os
 import re
@@ -64,6 +65,63 @@ OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, GSD_INDEX, S
 #: Segment folders and the suffix of their files.
 SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")
+
+
+def digest(path: Path, start: int = 0, end: int | None = None) -> str:
+    """SHA-256 (hex) of the bytes ``start`` to ``end`` (default: the end) of a file."""
+    h = hashlib.sha256()
+    with open(path, "rb") as handle:
+        handle.seek(start)
+        left = None if end is None else end - start
+        while left is None or left > 0:
+            block = handle.read(1 << 20 if left is None else min(1 << 20, left))
+            if not block:
+                break
+            h.update(block)
+            if left is not None:
+                left -= len(block)
+    return h.hexdigest()
+
+
+def file_record(root: Path, path: Path, start: int = 0) -> dict:
+    """What a checkpoint records of the bytes ``start``..end of ``path`` (relative to the run
+    directory ``root``): ``{"file", "start", "end", "sha256"}``."""
+    end = Path(path).stat().st_size
+    return {"file": Path(path).relative_to(root).as_posix(), "start": int(start),
+            "end": int(end), "sha256": digest(Path(path), start, end)}
+
+
+def gsd_digest(path: Path, first: int, stop: int) -> str:
+    """SHA-256 (hex) of the content of frames ``first``..``stop - 1`` of a GSD file: every
+    chunk present in each frame, by sorted name, its name and bytes."""
+    import gsd.fl
+
+    h = hashlib.sha256()
+    with gsd.fl.open(str(path), "r") as f:
+        names = sorted(f.find_matching_chunk_names(""))
+        for t in range(first, stop):
+            for name in names:
+                if f.chunk_exists(frame=t, name=name):
+                    h.update(name.encode() + b"\0")
+                    h.update(np.ascontiguousarray(f.read_chunk(frame=t, name=name)).tobytes())
+    return h.hexdigest()
+
+
+def gsd_record(root: Path, path: Path, first: int, stop: int) -> dict:
+    """What a checkpoint records of frames ``first``..``stop - 1`` of a GSD file (its frames
+    by content: appending rewrites the file's header and index)."""
+    return {"file": Path(path).relative_to(root).as_posix(), "frames": [int(first), int(stop)],
+            "sha256": gsd_digest(Path(path), first, stop)}
+
+
+def _gsd_frames(path: Path) -> int | None:
+    try:
+        import gsd.fl
+
+        with gsd.fl.open(str(path), "r") as f:
+            return int(f.nframes)
+    except Exception:  # noqa: BLE001 - any failure to read is damage
+        return None
 
 
 def _owned_top_level(name: str) -> bool:
@@ -257,6 +315,48 @@ class RunDirectory:
 
     def write_metadata(self, meta: dict) -> None:
         atomic_write_json(self.file(METADATA), meta)
+
+    def vouch(self, ledger: list[dict] | None, step: int | None = None) -> None:
+        """Check every file the checkpoint at ``step`` vouches for (``ledger``: its records
+        of each segment of every format written, :func:`file_record`): present, long enough,
+        and the same bytes (SHA-256). The first bad file is a :class:`SimulationError` that
+        names it and what to do; nothing is changed. None (a checkpoint older than ledgers):
+        nothing to check."""
+        for entry in ledger or ():
+            path = self.path / entry["file"]
+            at = "" if step is None else f" at step {step}"
+            what = (f"{entry['file']} (segment {entry['segment']}, steps "
+                    f"{entry['steps'][0]}-{entry['steps'][1]}, vouched for by the checkpoint"
+                    f"{at})")
+            if not path.is_file():
+                problem = "is missing"
+            elif "frames" in entry:  # a GSD file's frames, by content
+                first, stop = entry["frames"]
+                frames = _gsd_frames(path)
+                if frames is None:
+                    problem = "is not a readable GSD file (damaged or truncated)"
+                elif frames < stop:
+                    problem = (f"holds {frames} frames; the checkpoint recorded {stop} "
+                               "(truncated)")
+                elif gsd_digest(path, first, stop) != entry["sha256"]:
+                    problem = (f"holds other frames {first}-{stop - 1} than this run wrote "
+                               "(damaged, or copied from another run: their SHA-256 differs "
+                               "from the checkpoint's record)")
+                else:
+                    continue
+            elif path.stat().st_size < entry["end"]:
+                problem = (f"is truncated ({path.stat().st_size} bytes; the checkpoint "
+                           f"recorded {entry['end']})")
+            elif digest(path, entry["start"], entry["end"]) != entry["sha256"]:
+                problem = ("holds other bytes than this run wrote (damaged, or copied from "
+                           "another run: its SHA-256 differs from the checkpoint's record)")
+            else:
+                continue
+            raise SimulationError(
+                f"{str(self.path)!r}: {what} {problem}, so the run cannot continue exactly nor "
+                "be analysed as this run. Restore that file (from a backup or a copy of this "
+                "run directory), or run the scene again into another output directory; "
+                "nothing here was changed")
 
     # ----------------------------------------------------------------- what a run wrote
     def metadata(self) -> dict:

@@ -36,7 +36,7 @@ from openactive.frame import Frame
 from openactive.run_directory import RunDirectory
 from openactive.scene import Scene
 from openactive.trigger import Periodic
-from openactive.writers.checkpoint import read_checkpoint, write_checkpoint
+from openactive.writers.checkpoint import read_checkpoint, read_ledger, write_checkpoint
 from openactive.writers.writer import Writer
 
 #: Longest chunk of steps between two looks at Ctrl-C and the blow-up check.
@@ -117,6 +117,7 @@ class Simulation:
         self.directory: RunDirectory | None = None
         self.writers: list[Writer] = []
         self._segments = 0
+        self._ledger: list[dict] = []  # the records of the segments written (checkpointed)
         self._wall = 0.0
         self._steps_run = 0
         self._last_frame_step = -1
@@ -348,14 +349,18 @@ class Simulation:
             except (SceneError, toml.TOMLDecodeError) as exc:
                 raise SimulationError(f"checkpoint {str(checkpoint)!r} holds a bad scene: "
                                       f"{exc}") from exc
+            ledger = read_ledger(checkpoint)
             if directory is not None:
                 _match_directory(directory, scene, checkpoint)
             sim = cls(scene, progress=progress)
             sim.engine.restore(state)
             sim._segments = segments
+            sim._ledger = [e for e in ledger or [] if e["segment"] < segments]
             if directory is not None:
+                directory.vouch(ledger, sim.engine.step_count)
                 if "npz" in scene.formats:
                     directory.validate_segments(segments, scene.n, scene.output_every)
+                sim._rebuild_derived(directory)
                 sim._open(directory, fresh=False)
         except BaseException:
             if directory is not None:
@@ -387,8 +392,10 @@ class Simulation:
         flushed = [w.flush(self._segments) for w in self.writers]
         if any(flushed):
             self._segments += 1
+        for w in self.writers:  # what each segment writer just committed, to vouch for it
+            self._ledger += getattr(w, "take_ledger", list)()
         write_checkpoint(self.directory.file(layout.CHECKPOINT), self.scene.to_dict(),
-                         self.engine.checkpoint(), self._segments)
+                         self.engine.checkpoint(), self._segments, self._ledger)
         self._write_metadata(status)
 
     # ------------------------------------------------------------------------ directory
@@ -399,14 +406,30 @@ class Simulation:
                              f"({total} steps): the run would write only its initial frame; "
                              f"lower output_every or lengthen the run")
 
+    def _write_derived(self, directory: RunDirectory, names: tuple[str, ...]) -> None:
+        """Write the files that follow from the scene and the engine alone (``scene.toml``,
+        ``reference.npz``): at the start, and on resume where one is missing."""
+        if layout.SCENE in names:
+            self.scene.save(directory.file(layout.SCENE), resolved=True)
+        if layout.REFERENCE in names:
+            atomic_save_npz(directory.file(layout.REFERENCE), r0=self.engine.reference(),
+                            box=np.asarray(self.engine.box, dtype=np.float64),
+                            n_x=np.int64(self.scene.n_x), n_y=np.int64(self.scene.n_y))
+
+    def _rebuild_derived(self, directory: RunDirectory) -> None:
+        """On resume: rebuild exactly what can be (the scene, the reference sites, from the
+        checkpoint's scene and the restored engine); the topology is rewritten by the DCD
+        writer where it is missing."""
+        missing = tuple(n for n in (layout.SCENE, layout.REFERENCE)
+                        if not directory.file(n).is_file())
+        if missing:
+            self._write_derived(directory, missing)
+
     def _open(self, directory: RunDirectory, fresh: bool) -> None:
         if fresh:
             directory.create()
             try:
-                self.scene.save(directory.file(layout.SCENE), resolved=True)
-                atomic_save_npz(directory.file(layout.REFERENCE), r0=self.engine.reference(),
-                                box=np.asarray(self.engine.box, dtype=np.float64),
-                                n_x=np.int64(self.scene.n_x), n_y=np.int64(self.scene.n_y))
+                self._write_derived(directory, (layout.SCENE, layout.REFERENCE))
             except OSError as exc:
                 directory.unlock()
                 raise SimulationError(f"cannot write the run directory {str(directory.path)!r}:"
@@ -505,6 +528,8 @@ def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) ->
     """The checkpoint's scene must be the directory's (a checkpoint copied from another run
     is refused)."""
     path = directory.file(layout.SCENE)
+    if not path.is_file():
+        return  # rebuilt from the checkpoint; its ledger vouches that the segments are its own
     try:
         saved = Scene.from_dict(toml.loads(path.read_text())).resolved()
     except (OSError, toml.TOMLDecodeError, SceneError) as exc:

@@ -142,6 +142,7 @@ def analyze_run(
             checks.real(label, value, 0.0, low_open=True)
 
     directory = Path(directory)
+    _vouch(directory)
     traj = Trajectory.open(directory)
     pos, box, ref = _checked(traj, directory)
     q_max_ = default_q_max(box, traj.n_x) if q_max is None else check_q_max(box, float(q_max))
@@ -209,6 +210,21 @@ def analyze_run(
               "files": sorted(set(previous.get("files", [])) | set(files))}
     atomic_write_text(summary_path, json.dumps(merged, indent=2, sort_keys=True) + "\n")
     return merged
+
+
+def _vouch(directory: Path) -> None:
+    """Before reading a run: every file its checkpoint vouches for is the one it wrote, and
+    its reference sites are there (``openactive resume`` rebuilds them exactly)."""
+    from openactive.writers.checkpoint import read_ledger
+
+    run = layout.RunDirectory(directory)
+    if not run.has_checkpoint:
+        return
+    run.vouch(read_ledger(run.file(layout.CHECKPOINT)))
+    if not run.file(layout.REFERENCE).is_file():
+        raise SimulationError(f"{str(directory)!r}: {layout.REFERENCE} (the reference sites) "
+                              f"is missing; `openactive resume {directory}` rebuilds it "
+                              "exactly from the checkpoint, a finished run too")
 
 
 def _previous_summary(path: Path) -> dict:

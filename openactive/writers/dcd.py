@@ -52,6 +52,9 @@ class DCDWriter(SegmentWriter):
                           cell_angles=np.full((len(frames), 3), 90.0, dtype=np.float32))
             remove_creation_time(tmp)
 
+    def _segment_file(self, segment: int) -> Path:
+        return self.directory.segment(TRAJECTORY, segment)
+
 
 #: What replaces the DCD plugin's "REMARKS Created <date> at <time>" title line, so that two
 #: identical runs write identical bytes.

@@ -9,6 +9,8 @@ padded).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from openactive.atomic import atomic_save_npz
@@ -27,6 +29,9 @@ class FrameWriter(SegmentWriter):
 
     def _commit(self, segment: int, frames: list[Frame]) -> None:
         atomic_save_npz(self.directory.segment(FRAMES, segment), **stack_frames(frames))
+
+    def _segment_file(self, segment: int) -> Path:
+        return self.directory.segment(FRAMES, segment)
 
 
 def stack_frames(frames: list[Frame]) -> dict[str, np.ndarray]:

@@ -40,6 +40,7 @@ from openactive.errors import SimulationError
 from openactive.frame import Frame
 from openactive.run_directory import GSD as GSD_NAME
 from openactive.run_directory import GSD_INDEX as COMMITS_NAME  # committed segments
+from openactive.run_directory import gsd_record
 from openactive.tissue import cell_edges
 from openactive.trigger import Trigger
 from openactive.writers.writer import SegmentWriter
@@ -179,6 +180,7 @@ class GSDWriter(SegmentWriter):
             raise ValueError(f"GSDWriter: reference must be (N, 2), got {self.reference.shape}")
         self.model = str(self.scene.get("model", ""))
         self._shape: tuple | None = None
+        self._start = 0
 
     def __repr__(self) -> str:
         return (f"GSDWriter({str(self.directory)!r}, {self.trigger!r}, "
@@ -198,14 +200,25 @@ class GSDWriter(SegmentWriter):
         """Append the buffered frames as segment ``segment`` and record the commit."""
         if self.path.is_file():
             commits = self._read_commits()
+            self._start = _frame_count(self.path)
             _append(self.path, frames, new_file=False)
         else:
             commits = []
+            self._start = 0
             with atomic_path(self.path) as tmp:
                 _append(tmp, frames, new_file=True)
         commits.append({"segment": int(segment), "frames": _frame_count(self.path),
                         "bytes": self.path.stat().st_size})
         self._write_commits(commits)
+
+    def _record(self, segment: int) -> dict:
+        """Segment ``segment``'s frames, by content: appending rewrites a GSD file's header
+        and index, so its bytes are not stable, its frames' chunks are."""
+        return gsd_record(self.directory, self.path, self._start, _frame_count(self.path))
+
+    @staticmethod
+    def _step(frame: dict[str, object]) -> int:
+        return int(np.asarray(frame["configuration/step"]).ravel()[0])
 
     def truncate(self, segments: int) -> None:
         """Keep only the frames of the first ``segments`` segments (resume: the file then

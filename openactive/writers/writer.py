@@ -11,7 +11,10 @@ so that what is on disk always matches a checkpoint (resume discards anything la
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+from openactive.run_directory import file_record
 
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.frame import Frame
@@ -53,6 +56,7 @@ class SegmentWriter:
         self.trigger = trigger
         self._frames: list[Frame] = []
         self._next_segment = 0
+        self._ledger: list[dict] = []
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.directory!r}, {self.trigger!r})"
@@ -66,14 +70,38 @@ class SegmentWriter:
         frames, self._frames = self._frames, []
         self._commit(segment, frames)
         self._next_segment = segment + 1
+        self._ledger.append({**self._record(segment), "segment": int(segment),
+                             "steps": [self._step(frames[0]), self._step(frames[-1])]})
         return True
+
+    def take_ledger(self) -> list[dict]:
+        """The ledger entries of the segments committed since the last call (file, byte
+        range, SHA-256, segment, first and last step): the checkpoint that follows records
+        them, and resume and analyze check every file against them."""
+        out, self._ledger = self._ledger, []
+        return out
 
     def truncate(self, segments: int) -> None:
         self._frames = []
         self._next_segment = segments
+        self._ledger = []
 
     def close(self) -> None:
         self.flush(self._next_segment)
 
     def _commit(self, segment: int, frames: list[Frame]) -> None:  # pragma: no cover
         raise NotImplementedError
+
+    def _record(self, segment: int) -> dict:
+        """The ledger record of segment ``segment`` just committed: by default its whole file
+        (:meth:`_segment_file`), bytes and SHA-256."""
+        root = getattr(self.directory, "path", self.directory)
+        return file_record(root, self._segment_file(segment))
+
+    def _segment_file(self, segment: int) -> Path:  # pragma: no cover
+        """The file of segment ``segment`` (writers of one file per segment)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _step(frame: Frame) -> int:
+        return int(frame.step_count)
