@@ -111,7 +111,10 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from openactive._version import __version__
+
     p = argparse.ArgumentParser(prog="openactive", description=__doc__)
+    p.add_argument("--version", action="version", version=f"openactive {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scene (default: the embedded small pABP scene)")
     run.add_argument("scene", nargs="?", help="scene TOML file")

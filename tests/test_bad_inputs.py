@@ -125,3 +125,10 @@ def test_ctrl_c_at_start_up_exits_130_with_one_line(tmp_path, delay) -> None:
     said = [line for line in err.splitlines()
             if line.strip() and not line.startswith("openactive: running")]
     assert "Traceback" not in err and len(said) == 1 and "interrupted" in said[0], err
+
+
+def test_version_is_printed(capsys) -> None:
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == f"openactive {openactive.__version__}"

@@ -56,6 +56,21 @@ def test_one_euler_step_is_the_direct_sum_and_the_generators_draws(model: str) -
                                rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("D_r", [None, 0.3])
+def test_the_angle_increments_follow_the_scene_s_tau_or_its_D_r(D_r) -> None:
+    """SPEC §1: dtheta/dt = sqrt(1/tau) eta, so one step adds sqrt(dt / tau) xi with the
+    engine's normals xi (written from the Scene, not from the engine's own D_r); an explicit
+    D_r adds sqrt(2 D_r dt) xi. A rule that doubled D_r fails here."""
+    keys = {} if D_r is None else {"D_r": D_r}
+    scene = _scene("pabp", initial="disordered", tau=4.0, **keys)
+    eng = make_engine(scene)
+    theta0 = eng.angles()
+    xi = np.random.default_rng((5, 1)).standard_normal(eng.n)  # the engine's stream
+    eng.run(1)
+    width = np.sqrt(scene.dt / scene.tau) if D_r is None else np.sqrt(2 * D_r * scene.dt)
+    np.testing.assert_allclose(eng.angles(), theta0 + width * xi, rtol=0, atol=1e-14)
+
+
 def test_one_heun_step_is_the_predictor_corrector_of_direct_sums() -> None:
     eng = make_engine(_scene(integrator="heun", initial="disordered"))
     r0, theta0 = eng.positions(), eng.angles()
