@@ -419,7 +419,8 @@ class Simulation:
     def _rebuild_derived(self, directory: RunDirectory) -> None:
         """On resume: rebuild exactly what can be (the scene, the reference sites, from the
         checkpoint's scene and the restored engine); the topology is rewritten by the DCD
-        writer where it is missing."""
+        writer where it is missing, the GSD commit record by the GSD writer from the
+        checkpoint's ledger."""
         missing = tuple(n for n in (layout.SCENE, layout.REFERENCE)
                         if not directory.file(n).is_file())
         if missing:
@@ -441,6 +442,8 @@ class Simulation:
         weakref.finalize(self, directory.unlock)
         self.writers = self._default_writers(directory) + self.writers
         for w in self.writers:
+            if not fresh and hasattr(w, "rebuild_record"):
+                w.rebuild_record(self._ledger)  # a lost trajectory.gsd.json, from the ledger
             w.truncate(self._segments)
         self._last_frame_step = self.engine.step_count if not fresh else -1
         if fresh:

@@ -83,7 +83,8 @@ def test_a_dcd_only_run_is_vouched_for_too(tmp_path, damage) -> None:
         _refused(run, "000001.dcd .*is missing")
 
 
-@pytest.mark.parametrize("name", ["reference.npz", "topology.pdb", "scene.toml"])
+@pytest.mark.parametrize("name", ["reference.npz", "topology.pdb", "scene.toml",
+                                  "trajectory.gsd.json"])
 def test_what_the_checkpoint_determines_is_rebuilt_exactly(tmp_path, name) -> None:
     whole = tmp_path / "whole"
     with openactive.Simulation(_scene(1), output=whole) as sim:
@@ -96,6 +97,8 @@ def test_what_the_checkpoint_determines_is_rebuilt_exactly(tmp_path, name) -> No
             analyze_run(run, figures=False, progress=False)
     with openactive.Simulation.resume(run) as sim:
         sim.run()
+    if name == "trajectory.gsd.json":  # its byte counts are re-measured as the run goes on
+        name = "trajectory.gsd"
     assert (run / name).read_bytes() == (whole / name).read_bytes()
     analyze_run(run, what=["structure"], figures=False, progress=False)
 

@@ -238,13 +238,26 @@ class GSDWriter(SegmentWriter):
         if not commits or commits[-1]["segment"] != segments - 1:
             raise SimulationError(
                 f"{str(record)!r} is missing or does not record segment {segments - 1}, so the "
-                f"committed frames of {str(self.path)!r} are unknown; delete both files to "
-                f"resume without the GSD trajectory, or restore the record")
+                f"committed frames of {str(self.path)!r} are unknown (the checkpoint, of an "
+                "older format, lists none); restore the record (from a backup or a copy of "
+                "this run directory), or run the scene again into another output directory")
         keep = int(commits[-1]["frames"])
         if not (self.path.stat().st_size == commits[-1]["bytes"]
                 and _frame_count(self.path) == keep):
             _rebuild(self.path, keep)
         self._write_commits(commits)
+
+    def rebuild_record(self, ledger: list[dict]) -> bool:
+        """Write a missing commit record from a checkpoint's ledger (its GSD entries give each
+        segment's frames; ``bytes`` -1 makes :meth:`truncate` rewrite the file from those
+        frames, byte for byte what was written); False if there is nothing to rebuild from."""
+        record = self.directory / COMMITS_NAME
+        entries = [e for e in ledger if e.get("file") == GSD_NAME and "frames" in e]
+        if record.is_file() or not entries:
+            return False
+        self._write_commits([{"segment": int(e["segment"]), "frames": int(e["frames"][1]),
+                              "bytes": -1} for e in entries])
+        return True
 
     def _write_commits(self, commits: list[dict]) -> None:
         atomic_write_json(self.directory / COMMITS_NAME, {"format": 1, "segments": commits})
