@@ -14,9 +14,29 @@ from typing import Any
 
 import numpy as np
 
+#: The particle type of a tissue frame's cell centroids (its vertices are type "V").
+CENTROID_TYPE = "C"
+
+
+def _gsd_points(particles: Any) -> np.ndarray:
+    """The analysed points of a GSD frame: every particle where it has one type (disks,
+    lattice sites), the cell centroids (type ``"C"``) of a tissue frame, whose vertices are
+    type ``"V"``; several types without centroids are refused (a mix is no one system)."""
+    positions = np.asarray(particles.position, dtype=np.float64)[:, :2]
+    types = [str(t) for t in (particles.types or [])]
+    if len(types) <= 1:
+        return positions
+    typeid = np.asarray(particles.typeid)
+    if CENTROID_TYPE in types:
+        return positions[typeid == types.index(CENTROID_TYPE)]
+    counts = {t: int(np.sum(typeid == i)) for i, t in enumerate(types)}
+    raise ValueError(f"this GSD frame mixes particle types {counts}: pass the positions of one "
+                     "type as a (box, positions) pair")
+
 
 def from_system(system: Any) -> tuple[tuple[float, float], np.ndarray]:
-    """``(box, positions)`` of a frame, a trajectory, a ``(box, positions)`` pair or a GSD frame.
+    """``(box, positions)`` of a frame, a trajectory, a ``(box, positions)`` pair or a GSD frame
+    (of a tissue: its cell centroids, type ``"C"``, as a Trajectory gives them).
 
     Returns:
         ``((Lx, Ly), positions)``: the box [length] and float64 ``(N, 2)`` or ``(T, N, 2)``
@@ -28,7 +48,7 @@ def from_system(system: Any) -> tuple[tuple[float, float], np.ndarray]:
     """
     if hasattr(system, "configuration") and hasattr(system, "particles"):  # GSD frame
         box = np.asarray(system.configuration.box, dtype=np.float64)[:2]
-        positions = np.asarray(system.particles.position, dtype=np.float64)[:, :2]
+        positions = _gsd_points(system.particles)
     elif hasattr(system, "box") and hasattr(system, "positions"):  # Frame, Trajectory
         box, positions = system.box, system.positions
     elif isinstance(system, (tuple, list)) and len(system) == 2:
