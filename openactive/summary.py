@@ -88,6 +88,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         "q0": q0.tolist(),
         "u2": None if u2 is None else float(u2),
         "S_small_q": fit,
+        "expected_exponent": _expected_exponent(traj),
         "files": [],
     }
     if figures:
@@ -113,17 +114,51 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
     return out
 
 
+#: Slopes within this of a prediction agree with it (or within 2 standard errors, if wider):
+#: at the sizes of a single run the small-q shells are not yet in the q -> 0 limit (pABP's
+#: crystal gives 2.2-2.3 at N = 1024, ABP's 0-0.3).
+SLOPE_MARGIN = 0.5
+
+
+def _expected_exponent(traj) -> int | None:
+    from openactive.registry import family
+
+    try:
+        return family(traj.model).small_q_exponent({"model": traj.model, **traj.scene})
+    except ValueError:  # a trajectory of no known model
+        return None
+
+
+def verdict(fit: dict, expected: int | None, model: str = "") -> str:
+    """What the small-q slope of S(q) says, against the model's prediction (2: pair-wise,
+    hyperuniform; 0: particle-wise, S(0) > 0): agreement only where the slope is near one of
+    the two and not the other (within ``max(2 sigma, SLOPE_MARGIN)``), else inconclusive."""
+    slope, err = fit["slope"], fit["slope_error"]
+    lo, hi = fit["q_range"]
+    tol = max(2.0 * err, SLOPE_MARGIN)
+    near = {x: abs(slope - x) <= tol for x in (0, 2)}
+    meaning = {2: "S ~ q^2, hyperuniform", 0: "S(0) > 0, not hyperuniform"}
+    kind = {2: "pair-wise", 0: "particle-wise"}
+    if near[0] == near[2]:
+        return (f"inconclusive: a slope of {slope:.2f} +/- {err:.2f} over q in [{lo:.3g}, "
+                f"{hi:.3g}] ({fit['n_shells']} shells) tells S ~ q^2 from S(0) > 0 "
+                "apart neither way; a larger N or a longer run narrows it")
+    seen = 2 if near[2] else 0
+    if expected is None:
+        return f"{meaning[seen]} (slope {slope:.2f} +/- {err:.2f})"
+    who = f"{model}'s " if model else ""
+    if seen == expected:
+        return f"{meaning[seen]}, as {who}{kind[expected]} forcing predicts"
+    return (f"{meaning[seen]}: not what {who}{kind[expected]} forcing predicts for the solid "
+            f"({meaning[expected]}); a melted or not yet steady state?")
+
+
 def format_summary(summary: dict) -> str:
     """The lines ``openactive run`` prints at the end, from :func:`run_summary`'s dict."""
     fit = summary["S_small_q"]
     slope, err = fit["slope"], fit["slope_error"]
     lo, hi = fit["q_range"]
-    if slope - 2.0 * err > 1.0:
-        verdict = "S(q) -> 0 as q -> 0: hyperuniform (pair-wise forcing predicts S ~ q^2)"
-    elif abs(slope) < 2.0 * err + 0.5:
-        verdict = "S(q) flat as q -> 0: not hyperuniform (particle-wise forcing: S(0) > 0)"
-    else:
-        verdict = "between flat (S(0) > 0) and hyperuniform (S ~ q^2)"
+    said = verdict(fit, summary.get("expected_exponent"), summary.get("model") or "")
     frames = summary["frames"]
     u2 = "n/a" if summary["u2"] is None else f"{summary['u2']:.4g}"
     lines = [
@@ -134,7 +169,7 @@ def format_summary(summary: dict) -> str:
         f"<u^2> = {u2}",
         f"  small-q S(q) ~ q^({slope:.2f} +/- {err:.2f}) over q in [{lo:.3g}, {hi:.3g}] "
         f"({fit['n_shells']} shells)",
-        f"  {verdict}",
+        f"  {said}",
     ]
     if summary.get("files"):
         lines.append("  figures: " + ", ".join(summary["files"]))

@@ -52,20 +52,38 @@ def test_slope_rejects_bad_input():
         small_q_slope(Q, Q[:-1])
 
 
-def test_verdicts():
+def test_verdicts_know_the_model_s_prediction_and_say_when_the_fit_decides_nothing():
     base = {"model": "pabp", "N": 64, "time": 1.0, "frames": [1, 2], "n_frames": 3,
-            "Psi_6": 0.9, "Psi_q0": 0.8, "u2": 0.01, "files": ["a.png"]}
+            "Psi_6": 0.9, "Psi_q0": 0.8, "u2": 0.01, "files": ["a.png"],
+            "expected_exponent": 2}
 
-    def text(slope, err):
+    def text(slope, err, **kw):
         fit = {"slope": slope, "slope_error": err, "amplitude": 1.0, "q_range": [0.1, 0.3],
                "n_shells": 10}
-        return format_summary({**base, "S_small_q": fit})
+        return format_summary({**base, **kw, "S_small_q": fit})
 
-    assert "hyperuniform (pair-wise" in text(1.9, 0.1)
-    assert "not hyperuniform" in text(0.05, 0.1)
-    assert "between" in text(0.9, 0.1)
+    assert "S ~ q^2, hyperuniform, as pabp's pair-wise forcing predicts" in text(2.28, 0.11)
+    assert "not what pabp's pair-wise forcing predicts" in text(0.05, 0.1)  # a melted run?
+    assert "inconclusive" in text(0.9, 0.1)
+    assert "inconclusive" in text(1.0, 1.0)  # near both within its error
+    # a jtVM of 144 cells: 0.68 +/- 0.25 is neither 2 nor 0 (the wrong verdict said "flat")
+    jtvm = text(0.68, 0.25, model="jtvm", expected_exponent=2)
+    assert "inconclusive" in jtvm and "particle-wise" not in jtvm
+    abp = text(0.1, 0.1, model="abp", expected_exponent=0)
+    assert "S(0) > 0, not hyperuniform, as abp's particle-wise forcing predicts" in abp
     out = text(1.9, 0.1)
     assert "Psi_6 = 0.900" in out and "q^(1.90 +/- 0.10)" in out and "[0.1, 0.3]" in out
+
+
+def test_each_family_predicts_the_small_q_exponent():
+    from openactive.registry import family
+
+    cases = {("pabp", ()): 2, ("abp", ()): 0, ("jtvm", ()): 2, ("spvm", ()): 0,
+             ("lattice", (("noise", "stress"),)): 2, ("lattice", (("noise", "force"),)): 0,
+             ("lattice", (("noise", "fdt"), ("T1", 0.0))): 2,
+             ("lattice", (("noise", "fdt"), ("T1", 0.1))): 0}
+    for (model, keys), exponent in cases.items():
+        assert family(model).small_q_exponent({"model": model, **dict(keys)}) == exponent
 
 
 def test_run_summary_of_a_disk_run(tmp_path):

@@ -3,6 +3,7 @@ has no time-step bound. The registry is :mod:`openactive.registry`."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from openactive import units
@@ -32,6 +33,11 @@ class LatticeFamily(ModelFamily):
     #: site-steps/s on one thread (``benchmarks/sweep.py``, the 2-core development machine)
     throughput = {"lattice": 4.7e6}
     exact = True
+
+    def small_q_exponent(self, scene: Mapping[str, Any]) -> int:
+        """2 for link stresses and for FDT noise without particle noise (T1 = 0), else 0."""
+        noise = scene.get("noise", "stress")
+        return 2 if noise == "stress" or (noise == "fdt" and not scene.get("T1")) else 0
 
     def stiffness(self, model: str, n_x: int, n_y: int, **params: Any) -> Any:
         raise ValueError("the harmonic lattice is integrated exactly: it has no time-step "

@@ -123,6 +123,10 @@ class DiskFamily(ModelFamily):
             * float(scene.get("k", 1.0)), zeta=float(scene.get("zeta", 1.0)), D=D,
             D_prime=float(ratio) * D)
 
+    def small_q_exponent(self, scene: Mapping[str, Any]) -> int:
+        """2 for pABP (its active forces sum to zero pair by pair), 0 for ABP."""
+        return 2 if scene["model"] == "pabp" else 0
+
     def length_scale(self, scene: Mapping[str, Any], box: tuple[float, float],
                      n_x: int) -> float:
         """The disk diameter D (F_s at k = 2 pi / D)."""

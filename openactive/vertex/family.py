@@ -78,6 +78,10 @@ class TissueFamily(ModelFamily):
             float(s.get("s0", units.SHAPE_INDEX)), s.get("D_r"), k=float(s.get("k", 1.0)),
             A0=float(s.get("A0", 1.0)), zeta=float(s.get("zeta", 1.0)))
 
+    def small_q_exponent(self, scene: Mapping[str, Any]) -> int:
+        """2 for jtVM (edge tensions act on both ends), 0 for SPVM."""
+        return 2 if scene["model"] == "jtvm" else 0
+
     def length_scale(self, scene: Mapping[str, Any], box: tuple[float, float],
                      n_x: int) -> float:
         """sqrt(A0), the unit of length of a tissue (F_s at k = 2 pi / sqrt(A0))."""
