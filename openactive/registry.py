@@ -44,6 +44,8 @@ class ModelFamily:
         label: what the models are, for the key table ("disks", "vertex tissue").
         initial_state: what the run starts from, for messages ("lattice", "tiling").
         exact: the dynamics are integrated exactly (no time-step bound).
+        linear_f_max: the largest applied f where the family's linear response holds (None:
+            it has none).
     """
 
     models: tuple[str, ...] = ()
@@ -53,6 +55,12 @@ class ModelFamily:
     label: str = ""
     initial_state: str = "lattice"
     exact: bool = False
+    linear_f_max: float | None = None
+
+    def pair_wise(self, model: str) -> bool:
+        """Whether the model's active forces act on pairs (sum to zero pair by pair: pABP,
+        jtVM) rather than on each particle (ABP, SPVM)."""
+        return False
 
     def route(self, scene: Any) -> str | None:
         """The route of a validated scene of this family (None: the family has one engine)."""

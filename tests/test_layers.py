@@ -164,3 +164,18 @@ def test_the_model_name_check_finds_a_model_test() -> None:
     for case in cases:
         assert _model_tests(case, "probe", {"abp", "pabp", "jtvm"}), case
     assert not _model_tests('"""model == "abp" in a docstring"""\n', "probe", {"abp"})
+
+
+def test_the_architecture_page_names_only_files_that_exist() -> None:
+    """docs/architecture.md is where a newcomer looks first: every file it names is there."""
+    import re
+
+    text = (ROOT / "docs" / "architecture.md").read_text()
+    named = set(re.findall(r"`([\w/.]*?\.py)`", text)) | set(
+        re.findall(r"`((?:openactive|integrators|examples|docs)/[\w/]+/)`", text))
+    files = [str(p.relative_to(ROOT)) for d in ("openactive", "integrators", "docs", "examples")
+             for p in (ROOT / d).rglob("*")]
+    missing = sorted(n for n in named
+                     if not any(f == n.rstrip("/") or f.endswith("/" + n.rstrip("/"))
+                                for f in files))
+    assert not missing, f"docs/architecture.md names files that do not exist: {missing}"

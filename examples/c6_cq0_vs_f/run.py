@@ -3,37 +3,36 @@ and pABP through melting, at the largest N of the preset.
 
     python examples/c6_cq0_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
-Per model and f: C_6(r) and C_q0(r) (``analysis/correlation.npz``), their tails (the average
-over every pair with r in [TAIL r_max, r_max], ``_scene_runner.correlation_tail``, over the
-C(r) frames of every seed, error over frames), Psi_6 and Psi_q0 with errors and the plateau
+Per model and f: C_6(r) and C_q0(r) (the runs' ``correlation`` measurement), their tails (the
+average over every pair with r in [TAIL r_max, r_max], :func:`openactive.study.correlation_tail`,
+over the C(r) frames of every seed, error over frames), Psi_6 and Psi_q0 with errors and the plateau
 tests, the fraction of particles that changed site and <u^2> from the nearest
 site; per model the melting interval (Psi_6 crossing 1/2).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
 
 MODELS = ("abp", "pabp")
 TAIL = 0.5
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per model and f: correlation tails, order parameters; melting intervals."""
     out: dict = {"tail_fraction": TAIL, "models": {}}
     arrays: dict = {}
 
-    def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
-        corr = runs[0].npz("correlation")
-        order = sr.order_point(runs)
-        tail = sr.correlation_tail(runs, TAIL)
+    def point(f: float, runs: list[study.Run]) -> tuple[dict, tuple]:
+        corr = runs[0].analysis("correlation")
+        order = study.order_point(runs)
+        tail = study.correlation_tail(runs, TAIL)
         return ({"C6_tail": tail["C6"][0], "C6_tail_err": tail["C6"][1],
                  "Cq0_tail": tail["Cq0"][0], "Cq0_tail_err": tail["Cq0"][1],
                  "tail_range": tail["r_range"], "tail_frames": tail["n_frames"],
@@ -44,12 +43,13 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
                 (f, corr["r"], corr["C6"].real, corr["Cq0"].real))
 
     for model in MODELS:
-        points, curves = sr.over_f(parts[model], point)
+        points, curves = study.over_f(parts[model], point)
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
-            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points]),
-            "melting_interval_C6_tail": sr.melting_interval(f, [p["C6_tail"] for p in points]),
+            "melting_interval": study.melting_interval(f, [p["Psi_6"] for p in points]),
+            "melting_interval_C6_tail": study.melting_interval(f, [p["C6_tail"]
+                                                                   for p in points]),
         }
         arrays[model] = curves
     out["_arrays"] = arrays
@@ -58,7 +58,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """2 x 2 panels: C_6 and C_q0 (columns) of ABP and pABP (rows), one curve per f."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
     for row, model in enumerate(MODELS):
@@ -80,21 +80,17 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     for ax in axes.ravel():
         ax.set_ylim(1e-3, 1.5)
         ax.xaxis.set_minor_formatter(NullFormatter())
-    fig.suptitle(f"correlations through melting ({sr.preset_label(summary)}; pABP f in the "
+    fig.suptitle(f"correlations through melting ({study.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
-    return sr.save_figure(fig, out, "c6_cq0_vs_f.png")
+    return study.save_figure(fig, out, "c6_cq0_vs_f.png")
 
 
-SCENE = sr.SceneDef(
+SCENE = study.SceneDef(
     name="c6_cq0_vs_f",
     parts={model: HERE for model in MODELS},
-    analyse=analyse,
+    analyze=analyze,
     draw=draw,
-    smoke={
-        "pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 300.0}, "grid": {"f": [0.05, 0.2]}},
-        "abp": {"scene": {"n_x": 16, "n_y": 16, "duration": 300.0}, "grid": {"f": [0.02, 0.2]}},
-    },
 )
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

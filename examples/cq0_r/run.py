@@ -6,47 +6,49 @@ the constants come from the fits of <u^2>(N) (``examples/u2_vs_N``), not from C_
     python examples/cq0_r/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 It runs (or reuses: same sweep files and default output directory) the runs of
-``examples/u2_vs_N`` and reads their ``analysis/correlation.npz``. Per model: the tail of C_q0
-(the pair average over r in [TAIL r_max, r_max]) against the
-long-range prediction (every pair with r in [TAIL r_max, r_max] weighs once:
-``_scene_runner.correlation_tail``; error over frames), and a power law fitted to the binned
-C_q0 over [R_MIN a, r_max] (range recorded) against eta.
+``examples/u2_vs_N`` and reads their ``correlation`` measurement, and fits <u^2>(N) as that
+scene does (:func:`openactive.study.u2_vs_N`). Per model: the tail of C_q0 (the pair average
+over r in [TAIL r_max, r_max]) against the long-range prediction (every pair with r in
+[TAIL r_max, r_max] weighs once: :func:`openactive.study.correlation_tail`; error over
+frames), and a power law fitted to the binned C_q0 over [R_MIN a, r_max] (range recorded)
+against eta.
 """
 
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from openactive import registry, study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
-from u2_vs_N.run import MODELS, PAIR_WISE  # noqa: E402
-from u2_vs_N.run import SCENE as U2  # noqa: E402
+#: The runs of ``examples/u2_vs_N``: its sweep files, smoke overrides and output directory.
+U2_VS_N = HERE.parent / "u2_vs_N"
+MODELS = ("pabp", "jtvm", "abp", "spvm")
+#: Pair-wise activity: a constant C_q0 tail; the others a power law.
 
 #: The tail of C_q0 is r in [TAIL r_max, r_max]; the power law is fitted from R_MIN spacings.
 TAIL = 0.5
 R_MIN = 2.0
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per model: C_q0 tail vs exp(-|q0|^2 <u^2>_inf / 2), power-law exponent vs eta."""
-    fits = U2.analyse(parts, preset)["models"]
+    fits = {model: study.u2_vs_N(parts[model]) for model in MODELS}
     out: dict = {"tail_fraction": TAIL, "models": {}}
     arrays: dict = {}
     for model in MODELS:
         run = max(parts[model].runs, key=lambda r: int(r.row["N"]))
-        corr = run.npz("correlation")
+        corr = run.analysis("correlation")
         r, cq0, c6 = corr["r"], corr["Cq0"].real, corr["C6"].real
         ok = np.isfinite(cq0)
         r, cq0, c6 = r[ok], cq0[ok], c6[ok]
         fit = fits[model]["fit"]
         a = float(np.sqrt(2.0 * np.prod(run.summary["box"]) / (math.sqrt(3.0) * run.row["N"])))
-        law = sr.power_law(r, cq0, R_MIN * a, r.max())
-        tail = sr.correlation_tail([run], TAIL)
+        law = study.power_law(r, cq0, R_MIN * a, r.max())
+        tail = study.correlation_tail([run], TAIL)
         m = {
             "N": int(run.row["N"]), "spacing": a, "q0_sq": fit["q0_sq"],
             "tail": tail["Cq0"][0], "tail_err": tail["Cq0"][1], "tail_range": tail["r_range"],
@@ -55,7 +57,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
             "u2_fit": {k: fit[k] for k in ("u2_inf", "u2_inf_err", "C_f", "C_f_err", "eta",
                                             "eta_err", "N_range", "preferred")},
         }
-        if model in PAIR_WISE:
+        if registry.family(model).pair_wise(model):
             pred = math.exp(-fit["q0_sq"] * fit["u2_inf"] / 2.0)
             m["predicted_tail"] = pred
             m["predicted_tail_err"] = pred * fit["q0_sq"] * fit["u2_inf_err"] / 2.0
@@ -72,7 +74,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """C_q0(r) per model with the prediction from the <u^2>(N) fit (a line, no fit to C)."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
     from matplotlib.ticker import NullFormatter
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
@@ -101,12 +103,12 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0].set_ylabel(r"$C_{q_0}(r)$")
     axes[0].set_title("disks", fontsize=9)
     axes[1].set_title("tissues", fontsize=9)
-    fig.suptitle(f"C_q0(r) and the <u^2>(N) fits ({sr.preset_label(summary)})", fontsize=10)
-    return sr.save_figure(fig, out, "cq0_r.png")
+    fig.suptitle(f"C_q0(r) and the <u^2>(N) fits ({study.preset_label(summary)})", fontsize=10)
+    return study.save_figure(fig, out, "cq0_r.png")
 
 
-SCENE = sr.SceneDef(name="cq0_r", parts=U2.parts, analyse=analyse, draw=draw, smoke=U2.smoke,
-                    shares="u2_vs_N")
+SCENE = study.SceneDef(name="cq0_r", parts={model: U2_VS_N for model in MODELS},
+                       analyze=analyze, draw=draw, shares="u2_vs_N")
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

@@ -9,21 +9,20 @@ first lag, tau_alpha is none and ``tau_alpha_below`` gives that lag, its upper b
 long-time MSD slope (a power law over lags from LATE_PERSISTENCE persistence times 2 tau (the
 orientation correlation time, SPEC §1) to the window's end, range recorded), Psi_6, the
 fraction of particles that changed site and <u^2> from the nearest site
-(``_scene_runner.order_point``); per model the dynamical melting interval (largest arrested
-f, smallest relaxing f).
+(:func:`openactive.study.order_point`); per model the dynamical melting interval (largest
+arrested f, smallest relaxing f).
 """
 
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
 
 MODELS = ("abp", "pabp")
 #: The MSD slope is fitted from this many persistence times 2 tau on (there a persistent
@@ -47,18 +46,18 @@ def relaxation_time(t: np.ndarray, fs: np.ndarray) -> tuple[float | None, float 
     return float(math.exp(x0 + (math.exp(-1.0) - y0) * (x1 - x0) / (y1 - y0))), None
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per model and f: tau_alpha, MSD slope with range, Psi_6; dynamical melting interval."""
     out: dict = {"late_persistence_times": LATE_PERSISTENCE, "models": {}}
     arrays: dict = {}
     for model in MODELS:
         t_min = LATE_PERSISTENCE * 2.0 * float(parts[model].base.get("tau", 25.0))
 
-        def point(f: float, runs: list[sr.Run], t_min: float = t_min) -> tuple[dict, tuple]:
-            dyn = runs[0].npz("dynamics")
+        def point(f: float, runs: list[study.Run], t_min: float = t_min) -> tuple[dict, tuple]:
+            dyn = runs[0].analysis("dynamics")
             t, msd, fs = dyn["t"], dyn["msd"], dyn["Fs"]
-            fit = sr.power_law(t, msd, t_min, t.max()) if t.max() >= 2 * t_min else None
-            order = sr.order_point(runs)
+            fit = study.power_law(t, msd, t_min, t.max()) if t.max() >= 2 * t_min else None
+            order = study.order_point(runs)
             tau_alpha, below = relaxation_time(t, fs)
             return ({
                 "tau_alpha": tau_alpha, "tau_alpha_below": below,
@@ -73,13 +72,13 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
                                              "u2_nearest_site", "u2_nearest_site_err")},
             }, (f, t, msd, fs))
 
-        points, curves = sr.over_f(parts[model], point)
+        points, curves = study.over_f(parts[model], point)
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
-            "dynamical_melting_interval": sr.melting_interval(
+            "dynamical_melting_interval": study.melting_interval(
                 f, [1.0 if p["arrested"] else 0.0 for p in points]),
-            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points]),
+            "melting_interval": study.melting_interval(f, [p["Psi_6"] for p in points]),
         }
         arrays[model] = curves
     out["_arrays"] = arrays
@@ -88,7 +87,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """2 x 2: F_s(k, t) and MSD(t) (columns) of ABP and pABP (rows), one curve per f."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 7), sharex=True)
     for row, model in enumerate(MODELS):
@@ -106,18 +105,17 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         axes[row, 0].legend(frameon=False, fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("t")
-    fig.suptitle(f"dynamics through melting ({sr.preset_label(summary)}; pABP f in the "
+    fig.suptitle(f"dynamics through melting ({study.preset_label(summary)}; pABP f in the "
                  "study's convention)", fontsize=10)
-    return sr.save_figure(fig, out, "dynamics.png")
+    return study.save_figure(fig, out, "dynamics.png")
 
 
-SCENE = sr.SceneDef(
+SCENE = study.SceneDef(
     name="dynamics",
     parts={model: HERE for model in MODELS},
-    analyse=analyse,
+    analyze=analyze,
     draw=draw,
-    smoke={"pabp": {"grid": {"f": [0.05, 0.2]}}, "abp": {"grid": {"f": [0.05, 0.2]}}},
 )
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

@@ -4,7 +4,7 @@ pABP), arrested (a plateau at 2 <u^2>) in the solid, diffusive (slope 1) in the 
     python examples/msd_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 It runs (or reuses: same sweep files, same default output directory) the runs of
-``examples/order_vs_f`` and reads their ``analysis/dynamics.npz``. Per f: MSD(t) (SPEC §4,
+``examples/order_vs_f`` and reads their ``dynamics`` measurement. Per f: MSD(t) (SPEC §4,
 centre of mass removed, every origin of the steady window), its long-time slope (a power law
 fitted over the last ``LATE`` of the lags, range recorded) and, for solids, MSD(t_max) / (2
 <u^2>), which tends to 1 when the particles only rattle about their sites.
@@ -12,40 +12,40 @@ fitted over the last ``LATE`` of the lags, range recorded) and, for solids, MSD(
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
-from order_vs_f.run import MODELS  # noqa: E402
-from order_vs_f.run import SCENE as ORDER  # noqa: E402
+#: The runs of ``examples/order_vs_f``: its sweep files, smoke overrides and output directory.
+ORDER = HERE.parent / "order_vs_f"
+MODELS = ("jtvm", "pabp")
 
 #: The long-time slope is fitted over lags in [LATE * t_max, t_max].
 LATE = 0.2
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per model and f: the long-time MSD slope with its fit range, the arrest ratio."""
     out: dict = {"late_fraction": LATE, "models": {}}
     arrays: dict = {}
 
-    def point(f: float, runs: list[sr.Run]) -> tuple[dict, tuple]:
+    def point(f: float, runs: list[study.Run]) -> tuple[dict, tuple]:
         run = runs[0]
-        dyn = run.npz("dynamics")
+        dyn = run.analysis("dynamics")
         t, msd = dyn["t"], dyn["msd"]
-        fit = sr.power_law(t, msd, LATE * t.max(), t.max())
-        order = sr.order_point(runs)
+        fit = study.power_law(t, msd, LATE * t.max(), t.max())
+        order = study.order_point(runs)
         values = {"slope": fit["slope"], "slope_error": fit["slope_error"],
                   "fit_range": fit["range"], "msd_final": float(msd[-1]),
                   "Fs_final": float(dyn["Fs"][-1]), "Psi_6": order["Psi_6"],
                   "u2": order.get("u2"), "seed": run.params.get("seed")}
-        if order["Psi_6"] >= sr.SOLID_PSI6 and order.get("u2"):
+        if order["Psi_6"] >= study.SOLID_PSI6 and order.get("u2"):
             values["arrest_ratio"] = float(msd[-1] / (2.0 * order["u2"]))
         return values, (f, t, msd)
 
     for model in MODELS:
-        points, arrays[model] = sr.over_f(parts[model], point)
+        points, arrays[model] = study.over_f(parts[model], point)
         out["models"][model] = {"points": points}
     out["_arrays"] = arrays
     return out
@@ -53,7 +53,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """MSD(t) per f, log-log, one panel per model, with t and t^0 guides."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
     import numpy as np
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
@@ -70,13 +70,13 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         ax.set_xlabel("t")
         ax.legend(frameon=False, fontsize=7, ncol=2)
     axes[0].set_ylabel("MSD(t)")
-    fig.suptitle(f"MSD vs f ({sr.preset_label(summary)}): plateau in the solid, slope 1 in the "
+    fig.suptitle(f"MSD vs f ({study.preset_label(summary)}): plateau in the solid, slope 1 in the "
                  "liquid", fontsize=10)
-    return sr.save_figure(fig, out, "msd_vs_f.png")
+    return study.save_figure(fig, out, "msd_vs_f.png")
 
 
-SCENE = sr.SceneDef(name="msd_vs_f", parts=ORDER.parts, analyse=analyse, draw=draw,
-                    smoke=ORDER.smoke, shares="order_vs_f")
+SCENE = study.SceneDef(name="msd_vs_f", parts={model: ORDER for model in MODELS},
+                       analyze=analyze, draw=draw, shares="order_vs_f")
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

@@ -5,35 +5,36 @@ together at melting.
 
 Per f: Psi_6, Psi_q0 and <u^2> over the steady window (the run's second half) with their errors
 (over seeds, or block errors of one seed), <u^2> from the nearest site and the fraction of
-particles that changed site (``_scene_runner.order_point``), the plateau tests of |psi_6|(t)
-and <u^2>(t), and the melting interval of each model (where Psi_6 and Psi_q0 cross 1/2).
+particles that changed site (:func:`openactive.study.order_point`), the plateau tests of
+|psi_6|(t) and <u^2>(t), and the melting interval of each model (where Psi_6 and Psi_q0 cross
+1/2).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
 
 MODELS = ("jtvm", "pabp")
 #: Order parameters cross this value at the melting interval.
 THRESHOLD = 0.5
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per model and f: order parameters with errors, plateau tests; melting intervals."""
     out: dict = {"threshold": THRESHOLD, "models": {}}
     for model in MODELS:
-        points, _ = sr.over_f(parts[model], lambda f, runs: (sr.order_point(runs), None))
+        points, _ = study.over_f(parts[model], lambda f, runs: (study.order_point(runs), None))
         f = [p["f"] for p in points]
         out["models"][model] = {
             "points": points,
-            "melting_interval": sr.melting_interval(f, [p["Psi_6"] for p in points], THRESHOLD),
-            "melting_interval_Psi_q0": sr.melting_interval(f, [p["Psi_q0"] for p in points],
-                                                           THRESHOLD),
+            "melting_interval": study.melting_interval(f, [p["Psi_6"] for p in points],
+                                                       THRESHOLD),
+            "melting_interval_Psi_q0": study.melting_interval(f, [p["Psi_q0"] for p in points],
+                                                              THRESHOLD),
             "all_steady": all(p["steady"] for p in points),
         }
     return out
@@ -43,7 +44,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Two columns, jtVM and pABP, against f: Psi_6 and Psi_q0 with the melting interval
     shaded; <u^2> from the lattice sites and from the nearest site; the fraction of particles
     that changed site (floored at 1e-5 on the log axis: none)."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     fig, axes = plt.subplots(3, 2, figsize=(9, 8.5), sharex="col",
                              gridspec_kw={"height_ratios": [1.4, 1, 1]})
@@ -74,21 +75,16 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[0, 0].set_ylabel("order parameter")
     axes[1, 0].set_ylabel(r"$\langle u^2\rangle$")
     axes[2, 0].set_ylabel("fraction that changed site\n(1e-5: none)")
-    fig.suptitle(f"order vs f ({sr.preset_label(summary)})", fontsize=10)
-    return sr.save_figure(fig, out, "order_vs_f.png")
+    fig.suptitle(f"order vs f ({study.preset_label(summary)})", fontsize=10)
+    return study.save_figure(fig, out, "order_vs_f.png")
 
 
-SCENE = sr.SceneDef(
+SCENE = study.SceneDef(
     name="order_vs_f",
     parts={model: HERE for model in MODELS},
-    analyse=analyse,
+    analyze=analyze,
     draw=draw,
-    smoke={
-        # the small preset's durations: MSD vs f needs lags past the solid's saturation
-        "pabp": {"grid": {"f": [0.05, 0.2]}},
-        "jtvm": {"grid": {"f": [0.005, 0.08]}},
-    },
 )
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

@@ -3,7 +3,7 @@ perfect lattice: is a steady state reached?
 
     python examples/psi6_t/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
-Per f: the time series (``analysis/timeseries.npz``, frames spread over the whole run) of
+Per f: the time series (the runs' ``timeseries`` measurement, frames spread over the run) of
 |psi_6|, the defect fraction, <u^2> from the lattice sites, the fraction of particles that
 changed site and <u^2> from the nearest site; the plateau tests of |psi_6|(t) and <u^2>(t)
 over the steady window (its two halves agree within 2 combined block errors), and of <u^2>
@@ -15,43 +15,42 @@ seed) of the steady window's mean; None when the ordered start itself is within 
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
+from openactive import study
 
-#: The series of ``timeseries.npz`` beside |psi_6| (``openactive.pipeline`` measurement
-#: ``timeseries``): how much of <u^2> is particles that changed site.
+HERE = Path(__file__).resolve().parent
+
+#: The series of the ``timeseries`` measurement (``openactive.pipeline``) beside |psi_6|: how
+#: much of <u^2> is particles that changed site.
 SITE_SERIES = ("defect_fraction", "u2", "hopped_fraction", "u2_nearest_site")
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per f: the series (the seed mean, and each seed's), the plateau tests, and when the
     seed mean first comes within 3 errors of the steady window's mean."""
     part = parts["pabp"]
     points, curves = [], []
     for f in part.values("f"):
         runs = part.select(f=f)
-        order = sr.order_point(runs)
-        series = [r.npz("timeseries") for r in runs]
+        order = study.order_point(runs)
+        series = [r.analysis("timeseries") for r in runs]
         t = series[0]["t"]
         if any(not np.array_equal(ts["t"], t) for ts in series):
             raise RuntimeError(f"f = {f}: the seeds' time series are not on one time grid")
         missing = [str(r.directory) for r, ts in zip(runs, series, strict=True)
                    if any(k not in ts for k in SITE_SERIES)]
         if missing:
-            raise RuntimeError(f"f = {f}: timeseries.npz has no {', '.join(SITE_SERIES)} (an "
+            raise RuntimeError(f"f = {f}: the timeseries has no {', '.join(SITE_SERIES)} (an "
                                "older analysis): run `openactive analyze DIR --what "
                                f"timeseries` on {', '.join(missing)}")
         per_seed = [ts["psi6"] for ts in series]
         psi6 = np.mean(per_seed, axis=0)  # the seed mean
         sites = {k: [ts[k] for ts in series] for k in SITE_SERIES}
         late = slice(len(t) // 2, None)  # the series' second half, the steady window's time
-        site_plateau = [sr.plateau(x[late]) for x in sites["u2_nearest_site"]]
+        site_plateau = [study.plateau_halves(x[late]) for x in sites["u2_nearest_site"]]
         band = 3.0 * max(order["Psi_6_err"], 1e-12)
         inside = np.flatnonzero(np.abs(psi6 - order["Psi_6"]) <= band)
         points.append({
@@ -64,7 +63,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
                                      "u2_err", "plateau", "steady")},
             **{f"{k}_per_seed": v for k, v in sites.items()},
             "u2_nearest_site_plateau": site_plateau,
-            "u2_nearest_site_plateau_over_seeds": sr.plateau_over_seeds(site_plateau),
+            "u2_nearest_site_plateau_over_seeds": study.plateau_seeds(site_plateau),
         })
         curves.append((f, t, per_seed, order["Psi_6"], order["Psi_6_err"], sites))
     return {"points": points, "all_steady": all(p["steady"] for p in points),
@@ -75,7 +74,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Per f and seed (the first seed solid, the others dashed), against t: |psi_6| with the
     steady window's mean +- error over the seeds; <u^2> from the lattice sites and from the
     nearest site; the fractions of particles that changed site and of defects (z != 6)."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     fig, axes = plt.subplots(3, 1, figsize=(6, 8), sharex=True)
     for c, (f, t, per_seed, mean, err, sites) in enumerate(arrays["curves"]):
@@ -104,18 +103,17 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     axes[2].set_ylabel("changed site (lines), z != 6 (dots)\n(floor 1e-5 = none)", fontsize=8)
     axes[2].set_xlabel("t")
     N = summary["parts"]["pabp"]["N"][0]
-    axes[0].set_title(f"pABP N = {N} from the lattice ({sr.preset_label(summary)}; study's f)",
-                      fontsize=10)
-    return sr.save_figure(fig, out, "psi6_t.png")
+    axes[0].set_title(f"pABP N = {N} from the lattice ({study.preset_label(summary)}; "
+                      "study's f)", fontsize=10)
+    return study.save_figure(fig, out, "psi6_t.png")
 
 
-SCENE = sr.SceneDef(
+SCENE = study.SceneDef(
     name="psi6_t",
     parts={"pabp": HERE},
-    analyse=analyse,
+    analyze=analyze,
     draw=draw,
-    smoke={"pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 600.0}}},
 )
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

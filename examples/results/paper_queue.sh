@@ -6,8 +6,8 @@
 #
 # PART is <scene>/<part>, for example u2_vs_N/jtvm. The runs go where the scene scripts look
 # for them (runs/examples/<scene>-paper/<part>/, relative to the repository root), so that
-#     python examples/<scene>/run.py --paper <part> [<part> ...] --analyse-only --publish
-# then analyses them (the parts not named at the small preset; --analyse-only stops, naming
+#     python examples/<scene>/run.py --paper <part> [<part> ...] --analyze-only --publish
+# then analyzes them (the parts not named at the small preset; --analyze-only stops, naming
 # them, if some point is not finished instead of running it). Interrupt it at any time
 # and start it again: finished points are skipped, the others resume from their checkpoints.
 # Each part's progress goes to runs/examples/logs/<scene>_<part>.log, and one line per part
@@ -26,7 +26,7 @@ QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp 
        dynamics/pabp c6_cq0_vs_f/pabp)
 if [ $# -gt 0 ]; then QUEUE=("$@"); fi
 OPENACTIVE=${OPENACTIVE:-openactive}   # the command that runs a sweep
-OUT=${OUT:-runs/examples}              # where the scene scripts look (sr.default_output)
+OUT=${OUT:-runs/examples}              # where the scene scripts look (study.default_output)
 mkdir -p "$OUT/logs"
 for s in "${QUEUE[@]}"; do  # every PART first, before any run starts
   if [ ! -f "examples/${s%/*}/${s#*/}_paper.toml" ]; then

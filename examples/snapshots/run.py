@@ -11,24 +11,23 @@ the snapshots show.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
 
 
-def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
+def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     """Per f: order parameters with errors and the defect fraction; the last static frame."""
     part = parts["pabp"]
     points, frames = [], []
     for f in part.values("f"):
         runs = part.select(f=f)
-        point = sr.order_point(runs)
-        order = runs[0].npz("order")
+        point = study.order_point(runs)
+        order = runs[0].analysis("order")
         moved = site_distance(runs[0], order["positions"])
         points.append({"f": f, "Psi_6": point["Psi_6"], "Psi_6_err": point["Psi_6_err"],
                        "Psi_q0": point["Psi_q0"], "Psi_q0_err": point["Psi_q0_err"],
@@ -39,7 +38,7 @@ def analyse(parts: dict[str, sr.Part], preset: str) -> dict:
     return {"points": points, "_arrays": {"frames": frames}}
 
 
-def site_distance(run: sr.Run, positions: np.ndarray) -> np.ndarray:
+def site_distance(run: study.Run, positions: np.ndarray) -> np.ndarray:
     """|R_i| / a per particle of one frame: how many spacings its nearest lattice site lies from
     its own (0: its own site; :func:`openactive.crystal.nearest_lattice_vector` of its
     displacement, centre-of-mass drift removed)."""
@@ -54,7 +53,7 @@ def site_distance(run: sr.Run, positions: np.ndarray) -> np.ndarray:
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Rows: f; columns: arg psi_6, arg psi_q0, z_i, and how far each disk's nearest site is
     from its own."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     from openactive.figures.snapshots import plot_coordination, plot_phase, plot_site_changes
 
@@ -73,17 +72,16 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
                           title=f"site changed ({100 * point['site_changed_fraction']:.1f} %)")
     part = summary["parts"]["pabp"]
     fig.suptitle(f"pABP snapshots, N = {part['N'][0]}, t = {part['duration']:g} "
-                 f"({sr.preset_label(summary)}; f in the study's convention)", fontsize=10)
-    return sr.save_figure(fig, out, "snapshots.png", dpi=90)
+                 f"({study.preset_label(summary)}; f in the study's convention)", fontsize=10)
+    return study.save_figure(fig, out, "snapshots.png", dpi=90)
 
 
-SCENE = sr.SceneDef(
+SCENE = study.SceneDef(
     name="snapshots",
     parts={"pabp": HERE},
-    analyse=analyse,
+    analyze=analyze,
     draw=draw,
-    smoke={"pabp": {"scene": {"n_x": 16, "n_y": 16, "duration": 400.0, "output_every": 250}}},
 )
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

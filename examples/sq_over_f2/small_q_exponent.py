@@ -3,7 +3,7 @@ theory below q ~ 1/xi? Runs the pABP solid (tau = 25) on n x n disks for a few s
 enough for the slowest mode to relax many times, and compares the measured S(q) shell by shell
 with the fit-free linear response (``theory.DiskLinearResponse``, no fitted constant) on the
 same modes. One case per call, (N, f); every case's JSON goes into the figure. Runs go to
-``runs/examples/small_q_exponent/N{N}_f{f}/`` (``-o``); ``--analyse-only`` re-reads them.
+``runs/examples/small_q_exponent/N{N}_f{f}/`` (``-o``); ``--analyze-only`` re-reads them.
 
     python examples/sq_over_f2/small_q_exponent.py                       # N = 4096, f = 0.1
     python examples/sq_over_f2/small_q_exponent.py --f 0.07                # and 0.05
@@ -30,19 +30,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
+import openactive
+from openactive import study, theory
+from openactive.analysis import mean_error, small_q_slope
+from openactive.study.spectra import block_structure_factor, shell
 
-import openactive  # noqa: E402
-from openactive import theory  # noqa: E402
-from openactive.analysis import radial_average, structure_factor  # noqa: E402
-from openactive.summary import small_q_slope  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 SIDE, F_STUDY, PREFACTOR, TAU, DT = 64, 0.1, 0.5, 25.0, 0.1
 SEEDS, BLOCKS, Q_MAX, DQ, SHELLS = (1, 2), 5, 0.75, 0.01, 10
@@ -64,42 +61,22 @@ def case_name(n_side: int, f: float) -> str:
 
 def sweep_file(path: Path, n_side: int, f: float, seeds: list[int], duration: float,
                route: str) -> Path:
-    path.write_text(f"""[scene]
-model = "pabp"
-n_x = {n_side}
-n_y = {n_side}
-f = {f}
-force_prefactor = {PREFACTOR}
-tau = {TAU}
-dt = {DT}
-duration = {duration}
-output_every = {OUTPUT_EVERY}
-checkpoint_every = 10000
-threads = 1
-route = "{route}"
-formats = ["npz"]
-[grid]
-seed = {list(seeds)}
-[analysis]
-what = ["structure"]
-figures = false
-""")
+    """Write the case's sweep file to ``path``: one point per seed, on one thread each."""
+    import tomli_w
+
+    scene = {"model": "pabp", "n_x": n_side, "n_y": n_side, "f": f,
+             "force_prefactor": PREFACTOR, "tau": TAU, "dt": DT, "duration": duration,
+             "output_every": OUTPUT_EVERY, "checkpoint_every": 10000, "threads": 1,
+             "route": route, "formats": ["npz"]}
+    path.write_text(tomli_w.dumps({"scene": scene, "grid": {"seed": list(seeds)},
+                                   "analysis": {"what": ["structure"], "figures": False}}))
     return path
 
 
-def shells(q: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    size = np.linalg.norm(q, axis=-1)
-    keep = (size > 0) & (size <= Q_MAX)
-    return radial_average(q[keep], S[keep], DQ)
-
-
-def linear_response(n_side: int, f: float) -> theory.DiskLinearResponse:
-    return theory.DiskLinearResponse(n_side, n_side, f, TAU, "pabp", prefactor=PREFACTOR)
-
-
-def tau_slow(lr: theory.DiskLinearResponse) -> float:
-    """Slowest relaxation time of the displacement modes, zeta / min_q eigenvalue of D(q)."""
-    return lr.slowest_relaxation_time()
+def linear_response(n_side: int, f: float):
+    """The fit-free linear response of the case (its family's, :func:`study.linear_response`)."""
+    return study.linear_response({"model": "pabp", "n_x": n_side, "n_y": n_side, "f": f,
+                                  "force_prefactor": PREFACTOR, "tau": TAU})
 
 
 def fits(q: np.ndarray, S: np.ndarray) -> dict:
@@ -112,11 +89,7 @@ def fits(q: np.ndarray, S: np.ndarray) -> dict:
     return out
 
 
-def block_error(blocks: np.ndarray) -> np.ndarray:
-    return blocks.std(axis=0, ddof=1) / np.sqrt(len(blocks))
-
-
-def analyse(out: Path, n_side: int, f: float, seeds: list[int], duration: float,
+def analyze(out: Path, n_side: int, f: float, seeds: list[int], duration: float,
             burn_in: float, n_blocks: int) -> dict:
     walls, routes, blocks, per_seed = [], [], [], []
     for seed in seeds:
@@ -124,21 +97,17 @@ def analyse(out: Path, n_side: int, f: float, seeds: list[int], duration: float,
         traj = openactive.Trajectory.open(run)
         walls.append(float(traj.metadata["wall_time_s"]))
         routes.append(traj.metadata["conventions"]["route"])
-        late = np.flatnonzero(traj.times >= burn_in)
-        if late.size < n_blocks:
-            raise SystemExit(f"{run}: only {late.size} frames after the burn-in; run longer")
-        mine = []
-        for chunk in np.array_split(late, n_blocks):
-            q, S = structure_factor(traj.positions[chunk], traj.box, q_max=Q_MAX + DQ)
-            qs, Ss = shells(q, S)
-            mine.append(Ss)
-        blocks += mine
-        per_seed.append(np.array(mine))
+        try:  # S(q) per block of the frames after the burn-in
+            qs, mine = block_structure_factor(traj, burn_in, n_blocks, Q_MAX, DQ)
+        except ValueError as exc:
+            raise SystemExit(f"{run}: {exc}") from None
+        blocks += list(mine)
+        per_seed.append(mine)
     blocks = np.array(blocks)
-    S_mean, S_err = blocks.mean(axis=0), block_error(blocks)
+    S_mean, S_err = mean_error(blocks)
 
     lr = linear_response(n_side, f)
-    qt, St = shells(lr.q.reshape(-1, 2), lr.structure_factor.reshape(-1))
+    qt, St = shell(lr.q, lr.structure_factor, Q_MAX, DQ)
     n = min(len(qs), len(qt))
     if not np.allclose(qt[:n], qs[:n]):
         raise RuntimeError("the theory's shells must be the run's")
@@ -160,7 +129,7 @@ def analyse(out: Path, n_side: int, f: float, seeds: list[int], duration: float,
     # 2 blocks, too few to estimate its own; a drift only makes this error larger)
     spread = blocks[:, :k].std(axis=0, ddof=1)
     diff_err = spread * np.sqrt(1.0 / len(early) + 1.0 / len(later))
-    ts = tau_slow(lr)
+    ts = lr.slowest_relaxation_time()
     block_length = (duration - burn_in) / n_blocks
     convergence = {
         "tau_slow": ts, "burn_in_over_tau_slow": burn_in / ts,
@@ -322,7 +291,7 @@ def markdown_table(table: dict) -> str:
 
 
 def figure(cases: list[dict], results: Path) -> None:
-    plt = sr.pyplot()
+    plt = study.pyplot()
     from matplotlib.ticker import NullFormatter
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
@@ -372,8 +341,8 @@ def main(argv: list[str] | None = None) -> None:
                    help="where the JSONs and the figure go (default: next to this script)")
     p.add_argument("--figure-only", action="store_true",
                    help="redraw the figure and the cases table from the JSONs; no run")
-    p.add_argument("--analyse-only", action="store_true",
-                   help="analyse the finished runs in the sweep directory; no run")
+    p.add_argument("--analyze-only", action="store_true",
+                   help="analyze the finished runs in the sweep directory; no run")
     p.add_argument("--no-figure", action="store_true")
     args = p.parse_args(argv)
     if args.blocks < 2 or len(args.seeds) * (args.blocks // 2) < 2:
@@ -384,7 +353,7 @@ def main(argv: list[str] | None = None) -> None:
     results.mkdir(parents=True, exist_ok=True)
     if not args.figure_only:
         lr = linear_response(args.n_side, args.f)
-        ts = tau_slow(lr)
+        ts = lr.slowest_relaxation_time()
         burn_in = args.burn_in if args.burn_in is not None else \
             1000.0 * max(1, round(BURN_IN_TAU_SLOW * ts / 1000.0))
         duration = args.duration if args.duration is not None else \
@@ -394,10 +363,10 @@ def main(argv: list[str] | None = None) -> None:
         out.mkdir(parents=True, exist_ok=True)
         spec = sweep_file(out / "sweep.toml", args.n_side, args.f, args.seeds, duration,
                           args.route)
-        if not args.analyse_only:
+        if not args.analyze_only:
             # one worker: the seeds run one after the other, each on one thread
             openactive.Sweep(str(spec), str(out / "runs"), workers=1).run()
-        summary = analyse(out, args.n_side, args.f, args.seeds, duration, burn_in, args.blocks)
+        summary = analyze(out, args.n_side, args.f, args.seeds, duration, burn_in, args.blocks)
         (results / case_name(args.n_side, args.f)).write_text(json.dumps(summary, indent=2)
                                                               + "\n")
         print(json.dumps({k: summary[k] for k in ("slope_measured", "slope_linear_response",

@@ -4,12 +4,13 @@ Runs jtVM (pair-wise junction tensions) and SPVM (particle-wise self-propelled v
 128 x 128 cells at the study's f = 0.02, tau = 5 (SPVM with the study's D_r = 1/tau), measures
 the cell-centroid S(q) and the displacement spectrum <|u_q|^2> (split into its longitudinal and
 transverse parts) shell by shell with block errors, fits the small-q log slope of S(q), and
-draws the fit-free linear response of the hexagonal tiling (``theory.VertexLinearResponse``)
-over it, both stationary and as the exact approach from the perfect tiling (the runs start
-there) averaged over the same measurement window.
+draws the fit-free linear response of the hexagonal tiling (its family's, a
+``theory.VertexLinearResponse``; :mod:`openactive.study.spectra`) over it, both stationary and
+as the exact approach from the perfect tiling (the runs start there) averaged over the same
+measurement window.
 
     python examples/sq_tissue/sq_tissue.py [--preset paper|small] [-o DIR] [--f-scan]
-        [--seeds 1,2] [--models jtvm,spvm] [--run-only | --analyse-only] [--figures DIR]
+        [--seeds 1,2] [--models jtvm,spvm] [--run-only | --analyze-only] [--figures DIR]
 
 ``paper`` (default) is the production run (128 x 128 cells, t = 18000: about 25 min per model
 and seed on one core); ``small`` is the same pipeline on 12 x 12 cells at weak f = 2e-5, inside
@@ -24,25 +25,21 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
+import openactive
+from openactive import study
+from openactive.analysis import mean_error, small_q_slope
+from openactive.run_directory import RunDirectory
+from openactive.study.spectra import DQ, block_spectra, shell, shell_correlation_time, tissue_modes
 
-import openactive  # noqa: E402
-from openactive import theory  # noqa: E402
-from openactive.analysis import radial_average, structure_factor  # noqa: E402
-from openactive.analysis.spectrum import displacements, lattice_modes  # noqa: E402
-from openactive.summary import small_q_slope  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 MODELS = ("jtvm", "spvm")
 TAU = 5.0
-DQ = 0.01  # shell width (SPEC §4)
 D_R_STUDY = 1.0 / TAU  # the study's vertex engine (SPEC §1): SPVM angles diffuse with 1/tau
 PRESETS = {
     # 128 x 128 cells, the study's f; 18000 time units per run (a 2000 burn-in), frames every
@@ -67,207 +64,15 @@ def scene(model: str, p: dict, seed: int) -> openactive.Scene:
         checkpoint_every=p["checkpoint_every"], formats=["npz"], **extra)
 
 
-def run_one(model: str, p: dict, seed: int, path: Path) -> float:
-    """Run (or resume, or skip when finished) one run directory; returns its wall time [s]."""
-    t0 = time.perf_counter()
-    if (path / "checkpoint.npz").is_file():
-        sim = openactive.Simulation.resume(path)
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        sim = openactive.Simulation(scene(model, p, seed), output=path)
-    with sim:
-        sim.run()
-    return time.perf_counter() - t0
-
-
 def run_all(p: dict, out: Path, models: tuple[str, ...]) -> None:
+    """Run (or resume, or skip when finished) every seed of ``models``, printing wall times."""
     for model in models:
         for seed in p["seeds"]:
-            path = out / model / f"seed={seed}"
-            wall = run_one(model, p, seed, path)
-            print(f"{model} seed {seed}: {wall:.0f} s", flush=True)
-
-
-def _g(c: np.ndarray, t: float) -> np.ndarray:
-    """``(1 - exp(-c t)) / c`` for c >= 0 (t at c = 0)."""
-    c = np.asarray(c, dtype=np.float64)
-    safe = np.where(c * t > 1e-12, c, 1.0)
-    return np.where(c * t > 1e-12, -np.expm1(-safe * t) / safe, t)
-
-
-def _h(x: np.ndarray, y: np.ndarray, t: float) -> np.ndarray:
-    """``(exp(-x t) - exp(-y t)) / (y - x)``, symmetric and stable."""
-    lo = np.minimum(x, y)
-    return np.exp(-lo * t) * _g(np.abs(y - x), t)
-
-
-def transient_weights(rate: np.ndarray, nu: float, t: float) -> np.ndarray:
-    """``W_kl(t) = int_0^t int_0^t e^{-G_k x - G_l y - nu |x - y|} dx dy``: the weights of
-    :func:`~openactive.theory.linear_response.stationary_covariance` for a run that starts at
-    the lattice (u = 0) with stationary noise; ``W(inf)`` is the stationary one."""
-    a, b = rate[..., :, None], rate[..., None, :]
-
-    def one(a, b):  # the region x > y
-        return (_g(a + b, t) - _h(a + b, a + nu, t)) / (a + nu)
-
-    return one(a, b) + one(b, a)
-
-
-def lr_modes(p: dict, model: str, times: np.ndarray) -> dict:
-    """Linear response of the tiling for the run's modes: stationary and averaged over the
-    frames at ``times`` of a run started from the perfect tiling (per mode, ``(n_y, n_x)``).
-
-    Returns ``q`` (n_y, n_x, 2), ``S`` (stationary), and for the longitudinal (L) and
-    transverse (T) centroid parts ``<|u|^2>/N``: ``L``, ``T`` (stationary), ``L_run``,
-    ``T_run``, ``S_run`` (averaged over ``times``); ``t_L``, ``t_T`` the relaxation times
-    1/Gamma of the acoustic modes [time]; ``lr`` the VertexLinearResponse.
-    """
-    D_r = D_R_STUDY if model == "spvm" else None
-    lr = theory.VertexLinearResponse(p["side"], p["side"], p["f"], TAU, model, D_r=D_r)
-    q = lr.q
-    qn = np.linalg.norm(q, axis=-1)
-    small = (qn > 0) & (qn <= p["q_max"] + 0.01)
-    qs = q[small]
-    D, C, G = lr.dynamical_matrix(qs), lr.noise_covariance(qs), lr.centroid_map(qs)
-    nu = 1.0 / TAU if model == "jtvm" else lr.D_r
-    ev, V = np.linalg.eigh(D)
-    rate = ev / lr.zeta
-    Vh = np.conj(np.swapaxes(V, -1, -2))
-    Ct = Vh @ C @ V / lr.zeta**2
-    Gh = np.conj(np.swapaxes(G, -1, -2))
-    W_inf = (1.0 / (rate[..., :, None] + rate[..., None, :])) * (
-        1.0 / (rate[..., :, None] + nu) + 1.0 / (rate[..., None, :] + nu))
-    W_run = np.mean([transient_weights(rate, nu, t) for t in times], axis=0)
-    qhat = qs / np.linalg.norm(qs, axis=-1, keepdims=True)
-    perp = np.stack([-qhat[:, 1], qhat[:, 0]], axis=-1)
-
-    def parts(W):
-        cov = G @ (V @ (Ct * W) @ Vh) @ Gh  # (M, 2, 2) centroid <u u^+>/N
-        L = np.real(np.einsum("mi,mij,mj->m", qhat, cov, qhat))
-        T = np.real(np.einsum("mi,mij,mj->m", perp, cov, perp))
-        return L, T
-
-    out = {"q": q, "small": small, "lr": lr, "nu": nu}
-    for tag, W in (("", W_inf), ("_run", W_run)):
-        L, T = parts(W)
-        for name, val in (("L", L), ("T", T), ("S", L * qn[small] ** 2)):
-            grid = np.full(qn.shape, np.nan)
-            grid[small] = val
-            out[name + tag] = grid
-    # integrated autocorrelation time of the centroid's longitudinal amplitude y = a . U:
-    # tau_int = S_yy(0) / (2 var y), S_yy(0) = a D^-1 (2 C / nu) D^-1 a^+ (the zero-frequency
-    # spectrum; every vertex mode that moves the centroid along q enters, slow ones too)
-    aL = np.einsum("mi,mij->mj", qhat, G)
-    Dinv = np.linalg.inv(D)
-    zero = np.real(np.einsum("mi,mij,mj->m", aL, Dinv @ C @ Dinv, np.conj(aL))) / nu
-    var = np.real(np.einsum("mi,mij,mj->m", aL, V @ (Ct * W_inf) @ Vh, np.conj(aL)))
-    for name, val in (("tau_num", zero), ("tau_den", var)):
-        grid = np.full(qn.shape, np.nan)
-        grid[small] = val
-        out[name] = grid
-    # acoustic relaxation times: of the four vertex modes (two acoustic, two optical, one of
-    # them soft), the one that moves the centroid most along q (L) or across it (T)
-    for name, vec in (("t_L", qhat), ("t_T", perp)):
-        w = np.abs(np.einsum("mi,mij->mj", vec, G @ V)) ** 2  # (M, 4) weight of each mode
-        k = np.argmax(w, axis=-1)  # the mode that moves the centroid along vec most
-        grid = np.full(qn.shape, np.nan)
-        grid[small] = 1.0 / rate[np.arange(rate.shape[0]), k]
-        out[name] = grid
-    return out
-
-
-def shell(q: np.ndarray, values: np.ndarray, q_max: float) -> tuple[np.ndarray, np.ndarray]:
-    """Radial average (dq = 0.01, SPEC §4) of ``values`` over ``0 < |q| <= q_max``."""
-    q = q.reshape(-1, 2)
-    values = np.asarray(values).reshape(-1)
-    qn = np.linalg.norm(q, axis=-1)
-    keep = (qn > 0) & (qn <= q_max) & np.isfinite(values)
-    return radial_average(q[keep], values[keep], DQ)
-
-
-def shell_counts(q: np.ndarray, q_max: float) -> np.ndarray:
-    """Number of modes in each shell of :func:`shell` (the binning of ``radial_average``)."""
-    qn = np.linalg.norm(q.reshape(-1, 2), axis=-1)
-    k = np.floor(qn[(qn > 0) & (qn <= q_max)] / DQ + 0.5).astype(np.int64)
-    return np.unique(k, return_counts=True)[1].astype(np.float64)
-
-
-def measure(run: Path, p: dict, lr_q: np.ndarray) -> dict:
-    """Per block of the steady window: S(q) and the longitudinal / transverse centroid
-    spectrum ``<|u_q|^2>/N`` in shells (dq = 0.01), and the frame times used."""
-    traj = openactive.Trajectory.open(run)
-    late = np.flatnonzero(traj.times >= p["burn_in"])
-    if late.size < p["blocks"]:
-        raise SystemExit(f"{run}: only {late.size} frames after the burn-in; run longer")
-    n = traj.n_x * traj.n_y
-    qn = np.linalg.norm(lr_q, axis=-1)
-    safe = np.where(qn > 0, qn, 1.0)[..., None]
-    qhat = lr_q / safe
-    perp = np.stack([-qhat[..., 1], qhat[..., 0]], axis=-1)
-    blocks = {"S": [], "L": [], "T": [], "t": []}
-    first = _first_shells(lr_q, p["shells"])  # the fit shells' modes, for their time series
-    series = []
-    for chunk in np.array_split(late, p["blocks"]):
-        q, S = structure_factor(traj.positions[chunk], traj.box, q_max=p["q_max"] + DQ)
-        qs, Ss = shell(q, S, p["q_max"])
-        uq = lattice_modes(displacements(traj.positions[chunk], traj.reference), traj.n_x,
-                           traj.n_y)  # (T, n_y, n_x, 2), same grid as the theory's q
-        L = np.mean(np.abs(np.einsum("...i,t...i->t...", qhat, uq)) ** 2, axis=0) / n
-        T = np.mean(np.abs(np.einsum("...i,t...i->t...", perp, uq)) ** 2, axis=0) / n
-        series.append(np.einsum("mi,tmi->tm", qhat[first], uq[:, first]))
-        qu, Ls = shell(lr_q, L, p["q_max"])
-        _, Ts = shell(lr_q, T, p["q_max"])
-        blocks["S"].append(Ss)
-        blocks["L"].append(Ls)
-        blocks["T"].append(Ts)
-        blocks["t"].append([float(traj.times[chunk[0]]), float(traj.times[chunk[-1]])])
-    meta = traj.metadata
-    return {"q_S": qs, "q_u": qu, "times": traj.times[late],
-            "S": np.array(blocks["S"]), "L": np.array(blocks["L"]),
-            "T": np.array(blocks["T"]), "block_times": blocks["t"],
-            "wall_s": _number(meta.get("wall_time_s")),
-            "steps_per_s": _number(meta.get("steps_per_s")),
-            "time": float(traj.times[-1]), "status": meta.get("status"),
-            "conventions": meta.get("conventions", {}), "n_frames": int(late.size),
-            "frame_interval": float(np.median(np.diff(traj.times))),
-            "uL_series": np.concatenate(series), "series_shell": first_k(lr_q, first)}
-
-
-def _first_shells(q: np.ndarray, count: int) -> np.ndarray:
-    """Boolean mask over the mode grid: the modes of the ``count`` smallest nonzero shells."""
-    k = np.floor(np.linalg.norm(q, axis=-1) / DQ + 0.5).astype(np.int64)
-    ks = np.unique(k[k > 0])[:count]
-    return np.isin(k, ks) & (k > 0)
-
-
-def first_k(q: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Shell index (0 = the smallest shell) of each mode in ``mask``."""
-    k = np.floor(np.linalg.norm(q[mask], axis=-1) / DQ + 0.5).astype(np.int64)
-    return np.searchsorted(np.unique(k), k)
-
-
-def correlation_time(series: np.ndarray, shell_of: np.ndarray, dt: float) -> np.ndarray:
-    """Integrated autocorrelation time [time] of the longitudinal mode amplitudes, per shell.
-
-    ``tau_int = dt (1/2 + sum_{l=1}^{M} C(l))``, C the normalised autocorrelation of the
-    (complex) amplitudes averaged over the shell's modes, M the first lag with M >= 5 tau_int
-    (Sokal's window). A block error is honest when blocks are several tau_int long.
-    """
-    x = series - series.mean(axis=0)
-    n = x.shape[0]
-    f = np.fft.fft(x, n=2 * n, axis=0)
-    acf = np.fft.ifft(f * np.conj(f), axis=0)[:n].real / (n - np.arange(n))[:, None]
-    out = []
-    for s in range(int(shell_of.max()) + 1):
-        c = acf[:, shell_of == s].mean(axis=1)
-        c = c / c[0]
-        tau = 0.5
-        for m in range(1, n // 2):
-            tau += c[m]
-            if m >= 5 * tau:
-                break
-        out.append(dt * tau)
-    return np.array(out)
+            t0 = time.perf_counter()
+            with openactive.Simulation.open(out / model / f"seed={seed}",
+                                            scene(model, p, seed)) as sim:
+                sim.run()
+            print(f"{model} seed {seed}: {time.perf_counter() - t0:.0f} s", flush=True)
 
 
 def _trend(t: np.ndarray, y: np.ndarray) -> list[float]:
@@ -301,47 +106,51 @@ def _number(value) -> float | None:
     return None if value is None else float(value)
 
 
-def mean_err(blocks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return blocks.mean(axis=0), blocks.std(axis=0, ddof=1) / np.sqrt(blocks.shape[0])
-
-
 def halves(blocks: np.ndarray, early: np.ndarray) -> dict:
     """First vs second half in time of every seed's blocks (``early`` marks the first), per
     shell: both means and their difference in combined errors."""
-    a, ea = mean_err(blocks[early])
-    b, eb = mean_err(blocks[~early])
+    a, ea = mean_error(blocks[early])
+    b, eb = mean_error(blocks[~early])
     z = (b - a) / np.sqrt(ea**2 + eb**2 + 1e-300)
     return {"first": a, "second": b, "z": z}
 
 
-def analyse_model(model: str, p: dict, out: Path) -> dict:
+def measure(run: Path, p: dict, q_modes: np.ndarray) -> dict:
+    """The per-block spectra of one run (:func:`openactive.study.spectra.block_spectra`) and
+    what its metadata says (wall time, speed, status, conventions, frame interval)."""
+    traj = openactive.Trajectory.open(run)
+    try:
+        out = block_spectra(traj, p["burn_in"], p["blocks"], p["q_max"], q_modes, p["shells"])
+    except ValueError as exc:
+        raise SystemExit(f"{run}: {exc}") from None
+    meta = traj.metadata
+    return {**out, "wall_s": _number(meta.get("wall_time_s")),
+            "steps_per_s": _number(meta.get("steps_per_s")), "time": float(traj.times[-1]),
+            "status": meta.get("status"), "conventions": meta.get("conventions", {}),
+            "frame_interval": float(np.median(np.diff(traj.times)))}
+
+
+def analyze_model(model: str, p: dict, out: Path) -> dict:
     runs = [out / model / f"seed={s}" for s in p["seeds"]]
-    runs = [r for r in runs if (r / "frames").is_dir() and (r / "checkpoint.npz").is_file()]
+    runs = [r for r in runs if RunDirectory(r).has_checkpoint and RunDirectory(r).segments()]
     if not runs:
         raise SystemExit(f"no runs of {model} under {out}")
     side = p["side"]
-    probe = theory.VertexLinearResponse(side, side, p["f"], TAU, model)
-    per = [measure(r, p, probe.q) for r in runs]
+    lr = study.linear_response(scene(model, p, p["seeds"][0]))  # the tiling's, for its modes
+    per = [measure(r, p, lr.q) for r in runs]
     times = per[0]["times"]
-    theo = lr_modes(p, model, times)
+    theo = tissue_modes(lr, p["q_max"], times)
     S_blocks = np.concatenate([m["S"] for m in per])
     L_blocks = np.concatenate([m["L"] for m in per])
     T_blocks = np.concatenate([m["T"] for m in per])
     qS, qu = per[0]["q_S"], per[0]["q_u"]
-    _, S_lr = shell(theo["q"], theo["S"], p["q_max"])
-    _, S_lr_run = shell(theo["q"], theo["S_run"], p["q_max"])
-    _, L_lr = shell(theo["q"], theo["L"], p["q_max"])
-    _, T_lr = shell(theo["q"], theo["T"], p["q_max"])
-    _, L_lr_run = shell(theo["q"], theo["L_run"], p["q_max"])
-    _, T_lr_run = shell(theo["q"], theo["T_run"], p["q_max"])
-    _, t_L = shell(theo["q"], theo["t_L"], p["q_max"])
-    _, t_T = shell(theo["q"], theo["t_T"], p["q_max"])
-    n_modes = shell_counts(theo["q"], p["q_max"])
-    _, tau_num = shell(theo["q"], theo["tau_num"], p["q_max"])
-    _, tau_den = shell(theo["q"], theo["tau_den"], p["q_max"])
+    S_lr, S_lr_run, L_lr, T_lr, L_lr_run, T_lr_run, t_L, tau_num, tau_den = (
+        shell(theo["q"], theo[key], p["q_max"])[1]
+        for key in ("S", "S_run", "L", "T", "L_run", "T_run", "t_L", "tau_num", "tau_den"))
+    _, t_T, n_modes = shell(theo["q"], theo["t_T"], p["q_max"], counts=True)
     k = p["shells"]
-    tau_int = np.mean([correlation_time(m["uL_series"], m["series_shell"], m["frame_interval"])
-                       for m in per], axis=0)
+    tau_int = np.mean([shell_correlation_time(m["uL_series"], m["series_shell"],
+                                              m["frame_interval"]) for m in per], axis=0)
     n = min(len(qS), len(qu))
     if not np.allclose(qS[:n], qu[:n]):
         raise SystemExit("the S(q) shells and the lattice-mode shells differ")
@@ -349,17 +158,16 @@ def analyse_model(model: str, p: dict, out: Path) -> dict:
     # least one per mode and seed (the block error misses the slow shells' correlations)
     n_eff_T = n_modes[:n] * len(runs) * np.maximum(
         1.0, (p["duration"] - p["burn_in"]) / (2.0 * t_T[:n]))
-    S, S_err = mean_err(S_blocks)
-    L, L_err = mean_err(L_blocks)
-    T, T_err = mean_err(T_blocks)
+    S, S_err = mean_error(S_blocks)
+    L, L_err = mean_error(L_blocks)
+    T, T_err = mean_error(T_blocks)
     fit = small_q_slope(qS, S, p["shells"])
     slopes = [small_q_slope(qS, b, p["shells"])["slope"] for b in S_blocks]
-    fit["slope_block_error"] = float(np.std(slopes, ddof=1) / np.sqrt(len(slopes)))
+    fit["slope_block_error"] = float(mean_error(slopes)[1])
     fit["slope_blocks"] = slopes
     per_seed = [small_q_slope(qS, m["S"].mean(axis=0), p["shells"])["slope"] for m in per]
     fit["slope_per_seed"] = per_seed
-    fit["slope_seed_error"] = (float(np.std(per_seed, ddof=1) / np.sqrt(len(per_seed)))
-                               if len(per_seed) > 1 else None)
+    fit["slope_seed_error"] = float(mean_error(per_seed)[1]) if len(per_seed) > 1 else None
     mids = np.concatenate([[0.5 * (a + b) for a, b in m["block_times"]] for m in per])
     fit["slope_trend_per_1000"] = _trend(mids, np.array(slopes))
     fit_lr = small_q_slope(qS, S_lr, p["shells"])
@@ -386,7 +194,7 @@ def analyse_model(model: str, p: dict, out: Path) -> dict:
         "run_time_reached": [m["time"] for m in per], "status": [m["status"] for m in per],
         "wall_s": walls, "steps_per_s": [m["steps_per_s"] for m in per],
         "conventions": per[0]["conventions"],
-        "elastic_moduli_B_mu": list(theo["lr"].elastic_moduli()),
+        "elastic_moduli_B_mu": list(lr.elastic_moduli()),
         "slowest_relaxation_time": float(np.nanmax(theo["t_T"])),
         "slowest_longitudinal_relaxation_time": float(np.nanmax(theo["t_L"])),
         "q": qS[:n].tolist(),
@@ -433,7 +241,7 @@ def figure(results: dict, path: Path, scan: dict | None = None) -> None:
     window (convergence); (c) the same ratio for <|u_L|^2> and <|u_T|^2>, the prediction
     being the exact approach from the tiling averaged over the window; (d) with ``scan``,
     the same ratios against f on 12 x 12 cells (where the linear response stops holding)."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
     from matplotlib.ticker import NullFormatter
 
     panels = 3 if scan is None else 4
@@ -528,7 +336,7 @@ def f_scan(out: Path, models: tuple[str, ...]) -> dict:
             p = dict(PRESETS["small"], f=f)
             where = out / "f_scan" / f"f={f:g}"
             run_all(p, where, (model,))
-            r = analyse_model(model, p, where)
+            r = analyze_model(model, p, where)
             k = p["shells"]
             fast = np.asarray(r["relaxation_time_T"]) < (p["duration"] - p["burn_in"]) / 10
             rows.append({
@@ -551,7 +359,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--models", default=",".join(MODELS))
     ap.add_argument("--seeds", default=None, help="comma-separated seeds (default: the preset's)")
     ap.add_argument("--run-only", action="store_true")
-    ap.add_argument("--analyse-only", action="store_true")
+    ap.add_argument("--analyze-only", action="store_true")
     ap.add_argument("--f-scan", action="store_true",
                     help="also run the 12 x 12 f scan (where the linear response stops holding)")
     args = ap.parse_args(argv)
@@ -560,21 +368,21 @@ def main(argv: list[str] | None = None) -> dict:
         p["seeds"] = tuple(int(x) for x in args.seeds.split(","))
     out = Path(args.output or f"runs/examples/sq_tissue-{args.preset}")
     models = tuple(args.models.split(","))
-    if not args.analyse_only:
+    if not args.analyze_only:
         run_all(p, out, models)
     if args.run_only:
         return {}
     figures = Path(args.figures) if args.figures else (HERE if args.preset == "paper" else out)
     figures.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    results = {m: analyse_model(m, p, out) for m in models}
+    results = {m: analyze_model(m, p, out) for m in models}
     summary = {"preset": args.preset, "analysis_wall_s": time.perf_counter() - t0,
                "dq": DQ, "q_max": p["q_max"], "fit_shells": p["shells"],
                "convention": "study: jtVM tensions as SPEC; SPVM D_r = 1/tau",
                "models": results}
     if args.f_scan:
         summary["f_scan"] = f_scan(out, models)
-    (figures / "sq_tissue.json").write_text(json.dumps(sr.jsonable(summary), indent=1) + "\n")
+    (figures / "sq_tissue.json").write_text(json.dumps(study.jsonable(summary), indent=1) + "\n")
     figure(results, figures / "sq_tissue.png", summary.get("f_scan"))
     for m, r in results.items():
         print(m, json.dumps({k: r[k] for k in ("slope_measured", "slope_linear_response")}))

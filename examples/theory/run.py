@@ -16,14 +16,13 @@ time stepping (the presets are the sides and frame counts below).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from openactive import study
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
 
 TAU = 25.0
 SIDES = np.unique(2 * np.round(np.geomspace(10, 1000, 25) / 2).astype(int))
@@ -70,7 +69,7 @@ def measure(noise: str, params: dict, side: int, seed: int) -> tuple[float, floa
     return float(values.mean()), float(values.std(ddof=1) / np.sqrt(frames)), frames
 
 
-def analyse(parts: dict, preset: str) -> dict:
+def analyze(parts: dict, preset: str) -> dict:
     """Every curve: the exact sums, the limits, the engine samples with z-scores."""
     from openactive import theory
 
@@ -99,7 +98,7 @@ def analyse(parts: dict, preset: str) -> dict:
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     """Three <u^2>(N) panels and the spectra at N = 10^4."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
 
     from openactive import theory
     from openactive.crystal import brillouin_zone_reduce, lattice_wavevectors
@@ -148,13 +147,13 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     fig.suptitle(
         r"Harmonic triangular lattice (SPEC §3), $k = \zeta = a = 1$, $\tau = 25$: "
         "pair-wise noise keeps $\\langle u^2\\rangle$ finite, particle-wise noise makes it grow "
-        f"as log N ({sr.preset_label(summary)})",
+        f"as log N ({study.preset_label(summary)})",
         fontsize=10,
     )
-    return sr.save_figure(fig, out, "u2_vs_N.png")
+    return study.save_figure(fig, out, "u2_vs_N.png")
 
 
-SCENE = sr.SceneDef(name="theory", parts={}, analyse=analyse, draw=draw)
+SCENE = study.SceneDef(name="theory", parts={}, analyze=analyze, draw=draw)
 
 if __name__ == "__main__":
-    sr.main(SCENE)
+    study.main(SCENE)

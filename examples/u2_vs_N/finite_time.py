@@ -15,8 +15,9 @@ exactly (``theory.DiskLinearResponse.u2_at``): its slowest modes relax over
 - the measured <u^2> of ``examples/results/runs/u2_vs_N.json`` against both, and the drift
   between the window's halves that the plateau test measured against the predicted one
   (``drift_predicted``: a slow mode still relaxing; the rest is fluctuation);
-- the fits of scene u2_vs_N (``u2_law``: the constant and the affine growth rate C^f) of the
-  stationary and of the window values, at the same N with the measured errors as weights.
+- the fits of scene u2_vs_N (:func:`openactive.study.u2_law`: the constant and the affine
+  growth rate C^f) of the stationary and of the window values, at the same N with the
+  measured errors as weights.
 
     python examples/u2_vs_N/finite_time.py [--results DIR]
 
@@ -25,40 +26,20 @@ Writes ``finite_time.json`` and ``finite_time.png`` (here, or in ``--results``).
 
 from __future__ import annotations
 
-import importlib
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import _scene_runner as sr  # noqa: E402
+from openactive import study, theory
+from openactive.pipeline import steady_window
 
-from openactive import theory  # noqa: E402
-from openactive.pipeline import steady_window  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 MODELS = ("abp", "pabp")
 #: <u^2>(t) reaches this fraction of its stationary value at t_99.
 REACHED = 0.99
-
-
-def frame_times(scene: dict) -> np.ndarray:
-    """The times of a run's frames [time]: every ``output_every`` steps of ``dt`` up to
-    ``duration``, the first at t = 0."""
-    every = float(scene["output_every"]) * float(scene["dt"])
-    n_frames = int(round(float(scene["duration"]) / every)) + 1
-    return np.arange(n_frames) * every
-
-
-def response(scene: dict, n_x: int, n_y: int) -> theory.DiskLinearResponse:
-    """The linear response of one point of a disk sweep (its f, tau and conventions)."""
-    return theory.DiskLinearResponse(n_x, n_y, float(scene["f"]), float(scene["tau"]),
-                                     scene["model"],
-                                     prefactor=float(scene.get("force_prefactor", 1.0)),
-                                     D_r=scene.get("D_r"))
 
 
 def time_to_reach(lr: theory.DiskLinearResponse, fraction: float = REACHED) -> float:
@@ -73,18 +54,17 @@ def time_to_reach(lr: theory.DiskLinearResponse, fraction: float = REACHED) -> f
 
 def model_case(model: str, measured: dict) -> tuple[dict, list]:
     """The finite-time analysis of one model's paper sweep, and its curves for the figure."""
-    u2_scene = importlib.import_module("u2_vs_N.run")
-    tables = sr.sweep_tables(HERE / f"{model}_paper.toml")
+    tables = study.sweep_tables(HERE / f"{model}_paper.toml")
     scene = tables["scene"]
-    times = frame_times(scene)
+    times = study.frame_times(scene)
     window = times[steady_window(times.size)]
     by_n = {int(p["N"]): p for p in measured["points"]}
     points, curves = [], []
     for n_x, n_y in zip(tables["zip"]["n_x"], tables["zip"]["n_y"], strict=True):
-        lr = response(scene, n_x, n_y)
+        lr = study.linear_response({**scene, "n_x": n_x, "n_y": n_y})
         u2_t = lr.u2_at(window)
         stationary, in_window = lr.u2, float(u2_t.mean())
-        half = window.size // 2  # the halves of the plateau test (sr.plateau)
+        half = window.size // 2  # the halves of the plateau test (study.plateau_halves)
         m = by_n[lr.N]
         drift = m["plateau_over_seeds"]["u2"]["difference"]
         points.append({
@@ -105,7 +85,7 @@ def model_case(model: str, measured: dict) -> tuple[dict, list]:
     err = [p["measured_u2_err"] for p in points]
     q0_sq = measured["fit"]["q0_sq"]
     keys = ("u2_inf", "C_f_affine", "C_f_affine_err", "eta_affine")
-    fits = {name: {k: u2_scene.u2_law(N, [p[f"u2_{name}"] for p in points], err, q0_sq)[k]
+    fits = {name: {k: study.u2_law(N, [p[f"u2_{name}"] for p in points], err, q0_sq)[k]
                    for k in keys}
             for name in ("stationary", "window")}
     fits["measured"] = {k: measured["fit"][k] for k in keys}
@@ -118,7 +98,7 @@ def model_case(model: str, measured: dict) -> tuple[dict, list]:
 def figure(result: dict, curves: dict, out: Path) -> Path:
     """<u^2>(t) / <u^2>_stationary from the lattice start per N (lines), the steady window
     (shaded), and the measured window means over the stationary value (points)."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     for ax, model in zip(axes, MODELS, strict=True):
         case = result["models"][model]
@@ -139,19 +119,19 @@ def figure(result: dict, curves: dict, out: Path) -> Path:
         ax.set_xlim(t[0], t[-1])
     axes[0].set_ylabel(r"$\langle u^2\rangle(t)\,/\,\langle u^2\rangle_{\infty}$")
     axes[0].set_ylim(0.0, 1.15)
-    return sr.save_figure(fig, out, "finite_time.png")[0]
+    return study.save_figure(fig, out, "finite_time.png")[0]
 
 
 def main(argv: list[str] | None = None) -> dict:
-    args = sr.results_arguments("examples/u2_vs_N/finite_time.py", __doc__, "finite_time",
+    args = study.results_arguments("examples/u2_vs_N/finite_time.py", __doc__, "finite_time",
                                 HERE, argv)
-    measured = json.loads((sr.RESULTS_RUNS / "u2_vs_N.json").read_text())
+    measured = json.loads((study.RESULTS_RUNS / "u2_vs_N.json").read_text())
     result: dict = {"source": "examples/results/runs/u2_vs_N.json", "reached": REACHED,
                     "models": {}}
     curves = {}
     for model in MODELS:
         result["models"][model], curves[model] = model_case(model, measured["models"][model])
-    sr.write_json(args.results / "finite_time.json", result)
+    study.write_json(args.results / "finite_time.json", result)
     figure(result, curves, args.results)
     for model in MODELS:
         for p in result["models"][model]["points"]:

@@ -27,19 +27,14 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-sys.path.insert(0, str(HERE))
-import _scene_runner as sr  # noqa: E402
-import finite_time  # noqa: E402
+from openactive import study, theory
+from openactive.pipeline import steady_window
 
-from openactive import theory  # noqa: E402
-from openactive.pipeline import steady_window  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 #: Sizes past the paper's, where only the linear response goes: the approach to the log law.
 EXTRA_SIDES = (512, 1024)
@@ -63,23 +58,24 @@ def c_q0_reduced(lr: theory.DiskLinearResponse, covariance: np.ndarray | None,
     """The power law of the linear response's C_q0(r) over ``fit_range`` (one point per
     shell) and its pair average over ``tail_range`` (shells weighted by their pairs)."""
     r, C, n = lr.c_q0(covariance=covariance, counts=True)
-    law = sr.power_law(r, C, fit_range[0], fit_range[1] + 1e-9)
+    law = study.power_law(r, C, fit_range[0], fit_range[1] + 1e-9)
     tail = (r >= tail_range[0] - 1e-9) & (r <= tail_range[1] + 1e-9)
     return {"eta": -law["slope"], "fit_range": law["range"], "n_shells": law["n_points"],
             "tail": float(np.sum(C[tail] * n[tail]) / np.sum(n[tail])), "r": r, "C": C}
 
 
-def analyse() -> tuple[dict, dict]:
+def analyze() -> tuple[dict, dict]:
     """The JSON (numbers) and the curves of the figure."""
-    measured = json.loads((sr.RESULTS_RUNS / "u2_vs_N.json").read_text())["models"]["abp"]
-    cq0 = json.loads((sr.RESULTS_RUNS / "cq0_r.json").read_text())["models"]["abp"]
+    measured = json.loads((study.RESULTS_RUNS / "u2_vs_N.json").read_text())["models"]["abp"]
+    cq0 = json.loads((study.RESULTS_RUNS / "cq0_r.json").read_text())["models"]["abp"]
     window = json.loads((HERE / "finite_time.json").read_text())["models"]["abp"]
-    tables = sr.sweep_tables(HERE / "abp_paper.toml")
+    tables = study.sweep_tables(HERE / "abp_paper.toml")
     scene, sides = tables["scene"], tables["zip"]["n_x"]
     N = [int(p["N"]) for p in measured["points"]]
     q0_sq = measured["fit"]["q0_sq"]
 
-    responses = {n: finite_time.response(scene, n, n) for n in (*sides, *EXTRA_SIDES)}
+    responses = {n: study.linear_response({**scene, "n_x": n, "n_y": n})
+                 for n in (*sides, *EXTRA_SIDES)}
     N_all = [lr.N for lr in responses.values()]
     stationary = [lr.u2 for lr in responses.values()]
     slopes = {
@@ -93,7 +89,7 @@ def analyse() -> tuple[dict, dict]:
     asymptote = {"C_f": C_asym, "eta": q0_sq * C_asym / 2.0,
                  "C_f_at_N256": responses[sides[0]].log_slope()}  # N-independent: a check
 
-    times = finite_time.frame_times(scene)
+    times = study.frame_times(scene)
     frames = times[steady_window(times.size)]
     fit_range, tail_range = cq0["power_law"]["range"], cq0["tail_range"]
     pred = {"stationary": c_q0_reduced(largest, None, fit_range, tail_range),
@@ -124,7 +120,7 @@ def analyse() -> tuple[dict, dict]:
 def figure(result: dict, curves: dict, out: Path) -> Path:
     """Left: the local growth rate of <u^2> per log sqrt(N), measured and predicted, and the
     asymptote. Right: the predicted C_q0(r) at N = 65536 and the measured power law."""
-    plt = sr.pyplot()
+    plt = study.pyplot()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
     mid = lambda s: math.sqrt(s["N"][0] * s["N"][1])  # noqa: E731
     m = curves["slopes"]["measured"]
@@ -161,14 +157,14 @@ def figure(result: dict, curves: dict, out: Path) -> Path:
     bx.set_ylabel(r"$C_{q_0}(r)$")
     bx.set_title(f"C_q0(r), N = {c['N']}", fontsize=10)
     bx.legend(frameon=False, fontsize=7)
-    return sr.save_figure(fig, out, "growth_rate.png")[0]
+    return study.save_figure(fig, out, "growth_rate.png")[0]
 
 
 def main(argv: list[str] | None = None) -> dict:
-    args = sr.results_arguments("examples/u2_vs_N/growth_rate.py", __doc__, "growth_rate",
+    args = study.results_arguments("examples/u2_vs_N/growth_rate.py", __doc__, "growth_rate",
                                 HERE, argv)
-    result, curves = analyse()
-    sr.write_json(args.results / "growth_rate.json", result)
+    result, curves = analyze()
+    study.write_json(args.results / "growth_rate.json", result)
     figure(result, curves, args.results)
     for name in ("measured", "stationary", "window"):
         print(f"{name:10s} local slopes: " + ", ".join(

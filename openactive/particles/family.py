@@ -71,6 +71,9 @@ class DiskFamily(ModelFamily):
     #: route, the 2-core development machine with the other core free (measured 2026-12-15:
     #: 1.61e7 and 9.25e6), rounded down; GPU platforms and other machines differ
     throughput = {"abp": 1.6e7, "pabp": 9.0e6}
+    #: the crystal's linear response holds up to an applied f ~ 0.04-0.05 (README,
+    #: benchmarks/RESULTS.md)
+    linear_f_max = 0.05
 
     def route(self, scene: Any) -> str:
         return choose_route(scene)
@@ -123,9 +126,12 @@ class DiskFamily(ModelFamily):
             * float(scene.get("k", 1.0)), zeta=float(scene.get("zeta", 1.0)), D=D,
             D_prime=float(ratio) * D)
 
+    def pair_wise(self, model: str) -> bool:
+        return model == "pabp"
+
     def small_q_exponent(self, scene: Mapping[str, Any]) -> int:
         """2 for pABP (its active forces sum to zero pair by pair), 0 for ABP."""
-        return 2 if scene["model"] == "pabp" else 0
+        return 2 if self.pair_wise(scene["model"]) else 0
 
     def length_scale(self, scene: Mapping[str, Any], box: tuple[float, float],
                      n_x: int) -> float:

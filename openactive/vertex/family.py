@@ -44,6 +44,9 @@ class TissueFamily(ModelFamily):
     #: development machine with the other core free (measured 2026-12-15: 7.04e6, 5.61e6)
     throughput = {"jtvm": 7.0e6, "spvm": 5.5e6}
     initial_state = "tiling"
+    #: at s0 = 3.72 the tiling's linear response holds only for f of order 1e-4 (its shear
+    #: modulus is 2.3e-3)
+    linear_f_max = 1e-4
 
     def cross_check(self, v: Mapping[str, Any]) -> None:
         if v["t1_length"] <= v["t1_threshold"]:
@@ -78,9 +81,12 @@ class TissueFamily(ModelFamily):
             float(s.get("s0", units.SHAPE_INDEX)), s.get("D_r"), k=float(s.get("k", 1.0)),
             A0=float(s.get("A0", 1.0)), zeta=float(s.get("zeta", 1.0)))
 
+    def pair_wise(self, model: str) -> bool:
+        return model == "jtvm"
+
     def small_q_exponent(self, scene: Mapping[str, Any]) -> int:
         """2 for jtVM (edge tensions act on both ends), 0 for SPVM."""
-        return 2 if scene["model"] == "jtvm" else 0
+        return 2 if self.pair_wise(scene["model"]) else 0
 
     def length_scale(self, scene: Mapping[str, Any], box: tuple[float, float],
                      n_x: int) -> float:

@@ -1,5 +1,5 @@
 """``examples/results/paper_queue.sh``: its queue is every paper part of the scenes that own
-runs, each swept into the directory the scene scripts read (``sr.default_output``), and a bad
+runs, each swept into the directory the scene scripts read (``study.default_output``), and a bad
 PART stops it before any run starts. The sweep command is replaced by a recorder."""
 
 from __future__ import annotations
@@ -10,10 +10,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+from openactive import study
+
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 QUEUE = EXAMPLES / "results" / "paper_queue.sh"
 sys.path.insert(0, str(EXAMPLES))
-sr = importlib.import_module("_scene_runner")
 
 
 def queue(tmp_path: Path, *parts: str) -> tuple[subprocess.CompletedProcess, list[list[str]]]:
@@ -49,7 +50,7 @@ def test_the_queue_sweeps_every_paper_part_where_the_scenes_look(tmp_path):
         scene, part = sweep.parent.name, sweep.name.removesuffix("_paper.toml")
         assert (EXAMPLES.parent / sweep).is_file()
         # the run directory the scene script reads for this part at the paper preset
-        default = sr.default_output(scenes[scene], "paper") / part
+        default = study.default_output(scenes[scene], "paper") / part
         assert out == tmp_path / "out" / default.relative_to("runs/examples"), (out, default)
         got.append(f"{scene}/{part}")
     assert sorted(got) == sorted(want) and len(got) == len(set(got))

@@ -16,11 +16,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from openactive import study
+
 distributed = pytest.importorskip("distributed")
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 sys.path.insert(0, str(EXAMPLES))
-sr = importlib.import_module("_scene_runner")
 
 #: Bragg peaks |q0|^2 of the reference lattices: disks at phi = 1 (a^2 sqrt(3)/2 = pi (D/2)^2,
 #: D = 2) and tissues of unit cells (a^2 sqrt(3)/2 = A0 = 1); q0 = 4 pi / (sqrt(3) a).
@@ -52,7 +53,7 @@ def outputs(tmp_path_factory):
 def run(name: str, scheduler, outputs) -> dict:
     s = scene(name)
     out = outputs(s.shares or s.name)
-    summary = sr.run_scene(s, "smoke", out, client=scheduler, progress=False)
+    summary = study.run_scene(s, "smoke", out, client=scheduler, progress=False)
     written = json.loads((out / name / "summary.json").read_text())
     assert written == summary
     assert summary["preset"] == "smoke" and summary["scene"] == name
@@ -158,57 +159,6 @@ def test_u2_vs_N(scheduler, outputs):
     assert "linear_response" not in s["models"]["jtvm"]["fit"]  # far outside its linear range
 
 
-def test_u2_law_affine_fit_recovers_the_growth_rate_past_an_offset():
-    """On b + C log sqrt(N) with b != 0 the affine fit returns C (and its error agrees with
-    numpy.polyfit's weighted covariance), where the one-parameter law through 0 cannot."""
-    law = importlib.import_module("u2_vs_N.run").u2_law
-    N = np.array([36.0, 144, 324, 576, 1296])
-    err = np.array([1e-4, 2e-4, 3e-4, 5e-4, 4e-4])
-    noise = np.random.default_rng(3).standard_normal(N.size) * err
-    u2 = -0.003 + 0.0054 * np.log(np.sqrt(N)) + noise
-    fit = law(N, u2, err, 45.6)
-    x = np.log(np.sqrt(N))
-    (slope, intercept), cov = np.polyfit(x, u2, 1, w=1 / err, cov="unscaled")
-    assert fit["C_f_affine"] == pytest.approx(slope, rel=1e-9)
-    assert fit["affine_offset"] == pytest.approx(intercept, rel=1e-9)
-    assert fit["C_f_affine_err"] == pytest.approx(math.sqrt(cov[0, 0]), rel=1e-9)  # (slope, b)
-    assert fit["eta_affine"] == pytest.approx(45.6 * slope / 2, rel=1e-12)
-    # the data are the affine law plus noise of the stated errors: chi^2/dof of order 1
-    assert fit["affine_chi2_dof"] < 5 and fit["C_f_chi2_dof"] > 5
-    assert abs(fit["C_f_affine"] - 0.0054) < 4 * fit["C_f_affine_err"]
-    # two sizes: the line through both, with the covariance of the errors; no chi^2 is left
-    two = law(N[[0, -1]], u2[[0, -1]], err[[0, -1]], 45.6)
-    (slope, _), cov = np.polyfit(x[[0, -1]], u2[[0, -1]], 1, w=1 / err[[0, -1]], cov="unscaled")
-    assert two["C_f_affine"] == pytest.approx(slope, rel=1e-9)
-    assert two["C_f_affine_err"] == pytest.approx(math.sqrt(cov[0, 0]), rel=1e-9)
-    assert math.isnan(two["affine_chi2_dof"])
-
-
-def test_plateau_over_seeds_fails_a_steady_point_at_its_nominal_rate():
-    """4 seeds of a stationary series (white noise, 100 frames, 5 blocks per half): the
-    combined test fails near its nominal 2-sigma rate (~5 %, a little more from the 4 degrees
-    of freedom of each block error), where asking every seed to pass fails ~25 %; a drift
-    of 1.5 sigma across the series is caught."""
-    rng = np.random.default_rng(11)
-    trials = 600
-
-    def rates(drift: float) -> tuple[float, float]:
-        combined = per_seed = 0
-        for _ in range(trials):
-            series = rng.standard_normal((4, 100)) + drift * np.arange(100) / 100
-            tests = [sr.plateau(x) for x in series]
-            combined += not sr.plateau_over_seeds(tests)["steady"]
-            per_seed += not all(t["steady"] for t in tests)
-        return combined / trials, per_seed / trials
-
-    steady, every_seed = rates(0.0)
-    # binomial sd of a 600-trial rate near 0.07 is 0.01: the bounds are > 3 sd away
-    assert 0.02 < steady < 0.12, steady
-    assert every_seed > 0.2, every_seed
-    caught, _ = rates(1.5)
-    assert caught > 0.9, caught
-
-
 def test_cq0_r(scheduler, outputs):
     s = run("cq0_r", scheduler, outputs)
     for model in ("pabp", "jtvm"):
@@ -231,9 +181,9 @@ def test_c6_cq0_vs_f(scheduler, outputs):
         assert pts[solid]["C6_tail"] > 0.8 and pts[solid]["Cq0_tail"] > 0.6, pts[solid]
         assert pts[liquid]["C6_tail"] < 0.3 and pts[liquid]["Cq0_tail"] < 0.3, pts[liquid]
         assert s["models"][model]["melting_interval"] == [solid, liquid]
-    # --analyse-only (no cluster, nothing runs) gives the same numbers from the same runs
-    again = sr.run_scene(scene("c6_cq0_vs_f"), "smoke", outputs("c6_cq0_vs_f"),
-                         progress=False, analyse_only=True)
+    # --analyze-only (no cluster, nothing runs) gives the same numbers from the same runs
+    again = study.run_scene(scene("c6_cq0_vs_f"), "smoke", outputs("c6_cq0_vs_f"),
+                         progress=False, analyze_only=True)
     assert again["models"] == s["models"]
     # the tails come from the pair sums the pipeline kept per frame and bin: against a direct
     # O(N^2) pair average over the same frames, psi recomputed from the trajectory
@@ -242,8 +192,8 @@ def test_c6_cq0_vs_f(scheduler, outputs):
     npz = sorted(outputs("c6_cq0_vs_f").rglob("analysis/correlation.npz"))
     assert len(npz) == 4  # 2 models x 2 f x 1 seed
     for path in npz:
-        r = sr.Run(name=path.parents[1].name, params={}, directory=path.parents[1], row={})
-        tail = sr.correlation_tail([r], 0.5)
+        r = study.Run(name=path.parents[1].name, params={}, directory=path.parents[1], row={})
+        tail = study.correlation_tail([r], 0.5)
         lo, hi = tail["r_range"]
         assert 0.5 * 0.5 * min(r.summary["box"]) <= lo < 0.5 * 0.5 * min(r.summary["box"]) + 0.5
         traj, box = r.trajectory(), np.array(r.summary["box"])
@@ -368,14 +318,14 @@ def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, mo
         calls[name] = (Path(sweep_file).name, Path(out), dict(override or {}), preset)
         return FakePart(name, preset)
 
-    monkeypatch.setattr(sr, "run_part", fake_run_part)
+    monkeypatch.setattr(study.parts, "run_part", fake_run_part)
     monkeypatch.chdir(tmp_path)
     here = tmp_path / "scene"
-    fake = sr.SceneDef(name="fake", parts={"a": here, "b": here},
-                       analyse=lambda parts, preset: {"seen": sorted(parts)},
+    fake = study.SceneDef(name="fake", parts={"a": here, "b": here},
+                       analyze=lambda parts, preset: {"seen": sorted(parts)},
                        draw=lambda summary, arrays, out: [],
                        smoke={"a": {"scene": {"duration": 1.0}}})
-    summary = sr.run_scene(fake, "smoke", client=object(), paper=["b"])
+    summary = study.run_scene(fake, "smoke", client=object(), paper=["b"])
     assert calls["a"] == ("a_small.toml", Path("runs/examples/fake-smoke"),
                           {"scene": {"duration": 1.0}}, "smoke")
     assert calls["b"] == ("b_paper.toml", Path("runs/examples/fake-paper"), {}, "paper")
@@ -383,34 +333,34 @@ def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, mo
     assert summary["command"].endswith("--preset smoke --paper b")
     assert {k: v["preset"] for k, v in summary["parts"].items()} == {"a": "smoke", "b": "paper"}
     assert (tmp_path / "runs/examples/fake-mixed/fake/summary.json").is_file()
-    assert sr.preset_label(summary) == "paper: b; smoke: a"
+    assert study.preset_label(summary) == "paper: b; smoke: a"
     # every part at paper is the paper preset, not a mix, however it was asked for
-    assert sr.run_scene(fake, "paper", tmp_path / "o", client=object())["preset"] == "paper"
-    every = sr.run_scene(fake, "small", tmp_path / "o", client=object(), paper=["a", "b"])
+    assert study.run_scene(fake, "paper", tmp_path / "o", client=object())["preset"] == "paper"
+    every = study.run_scene(fake, "small", tmp_path / "o", client=object(), paper=["a", "b"])
     assert every["preset"] == "paper" and every["command"].endswith("run.py --preset paper")
     with pytest.raises(ValueError, match="--paper c: scene 'fake' has the parts a, b"):
-        sr.part_presets(fake, "small", ["c"])
+        study.part_presets(fake, "small", ["c"])
     with pytest.raises(ValueError, match="preset 'huge'"):
-        sr.part_presets(fake, "huge")
+        study.part_presets(fake, "huge")
 
 
-def test_analyse_only_names_the_unfinished_points_and_runs_nothing(tmp_path, monkeypatch):
-    """``--analyse-only`` on a part whose runs are missing stops before any run or analysis,
+def test_analyze_only_names_the_unfinished_points_and_runs_nothing(tmp_path, monkeypatch):
+    """``--analyze-only`` on a part whose runs are missing stops before any run or analysis,
     naming each unfinished point and its state, and the queue command for paper parts."""
     def no_run(*args, **kwargs):
-        raise AssertionError("run_part called: --analyse-only must not run")
+        raise AssertionError("run_part called: --analyze-only must not run")
 
-    monkeypatch.setattr(sr, "run_part", no_run)
+    monkeypatch.setattr(study.parts, "run_part", no_run)
     c6 = scene("c6_cq0_vs_f")
-    with pytest.raises(sr.UnfinishedRuns) as err:
-        sr.run_scene(c6, "smoke", tmp_path, analyse_only=True, progress=False)
+    with pytest.raises(study.UnfinishedRuns) as err:
+        study.run_scene(c6, "smoke", tmp_path, analyze_only=True, progress=False)
     text = str(err.value)
     for model, f in (("pabp", (0.05, 0.2)), ("abp", (0.02, 0.2))):
         assert f"{model} (smoke, {tmp_path / model})" in text
         assert all(f"f={x}_seed=1 (new)" in text for x in f)
     assert "paper_queue.sh" not in text  # no paper part: the queue would not run them
-    with pytest.raises(sr.UnfinishedRuns, match="paper_queue.sh c6_cq0_vs_f/pabp$"):
-        sr.run_scene(c6, "smoke", tmp_path, analyse_only=True, paper=["pabp"])
+    with pytest.raises(study.UnfinishedRuns, match="paper_queue.sh c6_cq0_vs_f/pabp$"):
+        study.run_scene(c6, "smoke", tmp_path, analyze_only=True, paper=["pabp"])
     assert not any(tmp_path.iterdir())  # nothing written
 
 

@@ -109,10 +109,10 @@ def test_slopes(run):
     assert 2.0 < c["slope_linear_response"]["slope"] < 4.0
 
 
-def test_analyse_only_reproduces(module, run):
+def test_analyze_only_reproduces(module, run):
     root, results, c = run
     again = root / "again"
-    module.main([*TINY, "-o", str(root / "sweep"), "--results", str(again), "--analyse-only",
+    module.main([*TINY, "-o", str(root / "sweep"), "--results", str(again), "--analyze-only",
                  "--no-figure"])
     d = json.loads((again / "small_q_exponent_N256_f0.1.json").read_text())
     # the same frames give the same numbers up to the order of the threaded sums of the

@@ -104,20 +104,3 @@ def test_block_errors_are_honest(summary, model):
     predicted = np.asarray(r["uL_correlation_time_linear_response"])
     assert np.all(r["block_length"] > 5 * tau_int)
     assert np.all(np.abs(np.log(tau_int / predicted)) < np.log(1.5)), (tau_int, predicted)
-
-
-def test_transient_weights_against_a_direct_sum():
-    """The exact approach from the tiling, ``W_kl(t) = int int e^{-G_k x - G_l y - nu|x - y|}``,
-    against a slow midpoint double sum, and its limit the stationary weights."""
-    sq = importlib.import_module("sq_tissue")
-    rate, nu = np.array([0.004, 0.3, 2.0]), 0.2
-    for t in (0.5, 7.0, 40.0):
-        n = 1500
-        x = (np.arange(n) + 0.5) * t / n
-        X, Y = np.meshgrid(x, x, indexing="ij")
-        ref = np.array([[np.sum(np.exp(-a * X - b * Y - nu * np.abs(X - Y))) * (t / n) ** 2
-                         for b in rate] for a in rate])
-        np.testing.assert_allclose(sq.transient_weights(rate, nu, t), ref, rtol=2e-3)
-    a, b = rate[:, None], rate[None, :]
-    stationary = (1.0 / (a + b)) * (1.0 / (a + nu) + 1.0 / (b + nu))
-    np.testing.assert_allclose(sq.transient_weights(rate, nu, 1e6), stationary, rtol=1e-12)
