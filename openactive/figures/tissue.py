@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.crystal import minimum_image
+
 
 def cell_polygons(vertices, cells, box) -> tuple[list[np.ndarray], np.ndarray]:
     """The polygons to draw: every cell, plus its images that reach into the box.
@@ -32,8 +34,7 @@ def cell_polygons(vertices, cells, box) -> tuple[list[np.ndarray], np.ndarray]:
     polygons, owner = [], []
     for i, row in enumerate(cells):
         ring = row[row >= 0]
-        d = verts[np.roll(ring, -1)] - verts[ring]
-        d -= L * np.floor(d / L + 0.5)
+        d = minimum_image(verts[np.roll(ring, -1)] - verts[ring], L)
         poly = verts[ring[0]] + np.concatenate([[[0.0, 0.0]], np.cumsum(d, axis=0)[:-1]])
         lo, hi = poly.min(axis=0), poly.max(axis=0)
         for sx in (-1, 0, 1):
@@ -53,8 +54,7 @@ def edge_segments(vertices, edges, box) -> np.ndarray:
     verts = np.mod(np.asarray(vertices, dtype=np.float64), L)
     edges = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     a = verts[edges[:, 0]]
-    d = verts[edges[:, 1]] - a
-    d -= L * np.floor(d / L + 0.5)
+    d = minimum_image(verts[edges[:, 1]] - a, L)
     b = a + d
     shift = -L * np.floor(b / L)  # non-zero where the edge leaves the box: draw it again there
     out = np.any(shift != 0, axis=1)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from openactive.crystal import minimum_image
 from openactive.errors import SimulationError
 from openactive.vertex import _checks as C
 from openactive.vertex import _geometry as G
@@ -211,9 +212,8 @@ class Mesh:
 
     def edge_lengths(self) -> np.ndarray:
         """Edge lengths ``(E,)`` [length] (minimum image)."""
-        d = self.positions[self.edge_vertices[:, 1]] - self.positions[self.edge_vertices[:, 0]]
-        L = np.asarray(self.box)
-        d -= L * np.floor(d / L + 0.5)
+        d = minimum_image(self.positions[self.edge_vertices[:, 1]]
+                          - self.positions[self.edge_vertices[:, 0]], self.box)
         return np.hypot(d[:, 0], d[:, 1])
 
     def polygon(self, i: int) -> np.ndarray:
@@ -221,9 +221,7 @@ class Mesh:
         vertex's folded position."""
         n = int(self.cell_sides[i])
         verts = self.cell_vertices[i, :n]
-        d = self.positions[np.roll(verts, -1)] - self.positions[verts]
-        L = np.asarray(self.box)
-        d -= L * np.floor(d / L + 0.5)
+        d = minimum_image(self.positions[np.roll(verts, -1)] - self.positions[verts], self.box)
         return self.positions[verts[0]] + np.concatenate([[[0.0, 0.0]], np.cumsum(d, 0)[:-1]])
 
     # ------------------------------------------------------------------ validation
