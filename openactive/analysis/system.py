@@ -23,7 +23,7 @@ def _gsd_points(particles: Any) -> np.ndarray:
     lattice sites), the cell centroids (type ``"C"``) of a tissue frame, whose vertices are
     type ``"V"``; several types without centroids are refused (a mix is no one system)."""
     positions = np.asarray(particles.position, dtype=np.float64)[:, :2]
-    types = [str(t) for t in (particles.types or [])]
+    types = [str(t) for t in (getattr(particles, "types", None) or [])]
     if len(types) <= 1:
         return positions
     typeid = np.asarray(particles.typeid)
