@@ -19,13 +19,15 @@ Positions are in reduced units [length], times in [time].
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from openactive import toml
 from openactive.errors import SimulationError
+from openactive.frame import Frame
 from openactive.run_directory import (
     FRAMES,
     GSD,
@@ -77,6 +79,35 @@ class Trajectory:
 
     def __len__(self) -> int:
         return int(self.steps.shape[0])
+
+    def __getitem__(self, index: int | slice | np.ndarray) -> Frame | Trajectory:
+        """``traj[k]``: frame k as a :class:`~openactive.Frame` (negative k from the end);
+        ``traj[a:b:c]`` or an array of indices: a Trajectory of those frames (the same
+        reference, box, scene and metadata), as gsd and mdtraj index theirs."""
+        if isinstance(index, (int, np.integer)) and not isinstance(index, bool):
+            k = int(index)
+            if not -len(self) <= k < len(self):
+                raise IndexError(f"frame {k} of a trajectory of {len(self)} frames")
+            k %= len(self)
+            return Frame(positions=self.positions[k],
+                         angles=None if self.angles is None else self.angles[k],
+                         vertices=None if self.vertices is None else self.vertices[k],
+                         box=self.box, time=float(self.times[k]),
+                         step_count=int(self.steps[k]),
+                         cells=None if self.cells is None else self.cells[k])
+        if isinstance(index, slice) or (isinstance(index, (list, np.ndarray))
+                                        and np.asarray(index).dtype.kind in "iu"):
+            pick = np.arange(len(self))[index]
+            return replace(self, **{name: getattr(self, name)[pick] for name in
+                                    ("steps", "times", "positions", "angles", "vertices", "cells")
+                                    if getattr(self, name) is not None})
+        raise TypeError(f"a trajectory is indexed by an int, a slice or an integer array, not "
+                        f"{type(index).__name__}")
+
+    def __iter__(self) -> Iterator[Frame]:
+        """The frames in time order, each a :class:`~openactive.Frame`."""
+        for k in range(len(self)):
+            yield self[k]
 
     @classmethod
     def open(cls, directory: str | Path) -> Trajectory:
