@@ -39,7 +39,8 @@ def _resume(args: argparse.Namespace) -> int:
     if target.is_file():
         raise ValueError(f"{str(target)!r} is a file: openactive resume continues a run "
                          "directory (Simulation.resume reads a bare checkpoint file)")
-    sim = Simulation.resume(args.directory, progress=not args.quiet)
+    sim = Simulation.resume(args.directory, progress=not args.quiet, steps=args.steps,
+                            duration=args.duration)
     left = sim.scene.total_steps - sim.engine.step_count
     print(f"openactive: resuming {args.directory} at step {sim.engine.step_count} "
           f"({left} steps left)", file=sys.stderr)
@@ -120,8 +121,14 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("scene", nargs="?", help="scene TOML file")
     run.add_argument("-o", "--output", help="run directory (default: ./openactive-run or "
                      "./<scene name>)")
-    resume = sub.add_parser("resume", help="continue an interrupted run directory")
+    resume = sub.add_parser("resume", help="continue an interrupted run directory, or extend "
+                            "a run (--steps, --duration)")
     resume.add_argument("directory")
+    length = resume.add_mutually_exclusive_group()
+    length.add_argument("--steps", type=int, default=None, metavar="N", help="new run length "
+                        "in steps (a total, as the scene key; at least the steps run)")
+    length.add_argument("--duration", type=float, default=None, metavar="T",
+                        help="new run length [time] (a total, as the scene key)")
     for s in (run, resume):
         s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
         s.add_argument("--no-snapshot", action="store_true", help="skip the closing summary "

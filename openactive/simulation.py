@@ -327,12 +327,22 @@ class Simulation:
                          self._segments)
 
     @classmethod
-    def resume(cls, path: str | Path, progress: bool = False) -> Simulation:
+    def resume(cls, path: str | Path, progress: bool = False, *, steps: int | None = None,
+               duration: float | None = None) -> Simulation:
         """Continue from a checkpoint file, or from a run directory (outputs re-attached).
 
         Trajectory segments written after the directory's last checkpoint are discarded, so the
-        continued run reproduces the uninterrupted one exactly. The directory's segments are
-        checked first (present, loadable, contiguous, of the right N); a bad one is named.
+        continued run reproduces the uninterrupted one exactly. Every file the checkpoint
+        vouches for is checked first (present, readable, its own bytes); a bad one is named.
+
+        Args:
+            path: the run directory (or a bare checkpoint file).
+            progress: show a progress bar.
+            steps, duration: a new run length (the scene keys of that name, so a total, not an
+                addition; at least the steps already run): extends a finished or interrupted
+                run, bit for bit as if the scene had asked for it at the start (the random
+                streams do not depend on the run length). ``scene.toml`` and the next
+                checkpoint then record it.
         """
         p = Path(path)
         if not p.exists():
@@ -352,8 +362,16 @@ class Simulation:
             ledger = read_ledger(checkpoint)
             if directory is not None:
                 _match_directory(directory, scene, checkpoint)
-            sim = cls(scene, progress=progress)
+            longer = _run_length(scene, steps, duration)
+            sim = cls(longer, progress=progress)
             sim.engine.restore(state)
+            if longer.total_steps < sim.engine.step_count:
+                what = "steps" if steps is not None else "duration"
+                raise SimulationError(
+                    f"{what} = {steps if steps is not None else duration} is "
+                    f"{longer.total_steps} steps, fewer than the {sim.engine.step_count} "
+                    f"already run; allowed: {what} >= "
+                    f"{sim.engine.step_count if steps is not None else sim.engine.time}")
             sim._segments = segments
             sim._ledger = [e for e in ledger or [] if e["segment"] < segments]
             if directory is not None:
@@ -362,6 +380,9 @@ class Simulation:
                     directory.validate_segments(segments, scene.n, scene.output_every)
                 sim._rebuild_derived(directory)
                 sim._open(directory, fresh=False)
+                if longer is not scene:  # the new length: in the checkpoint, then scene.toml
+                    sim._save_checkpoint("running")
+                    sim._write_derived(directory, (layout.SCENE,))
         except BaseException:
             if directory is not None:
                 directory.unlock()
@@ -510,6 +531,20 @@ def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation) -> 
                      conventions={**sim.scene.conventions(), **sim.engine.metadata()})
 
 
+#: The scene keys of the run length, which an extension changes (Simulation.resume(steps=)).
+RUN_LENGTH = ("steps", "duration")
+
+
+def _run_length(scene: Scene, steps: int | None, duration: float | None) -> Scene:
+    """``scene`` with a new run length (``steps`` or ``duration``, validated as the scene keys
+    are), or ``scene`` itself when neither is given."""
+    if steps is not None and duration is not None:
+        raise SceneError("give steps or duration for the new run length, not both")
+    if steps is None and duration is None:
+        return scene
+    return scene.replace(steps=steps, duration=duration)
+
+
 def _same_scene(directory: RunDirectory, scene: Scene) -> None:
     """Refuse to continue a run of another scene in ``directory`` (its ``scene.toml``)."""
     try:
@@ -537,9 +572,11 @@ def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) ->
         saved = Scene.from_dict(toml.loads(path.read_text())).resolved()
     except (OSError, toml.TOMLDecodeError, SceneError) as exc:
         raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
-    if saved != scene.resolved():
-        diff = sorted(k for k in set(saved) | set(scene.resolved())
-                      if saved.get(k) != scene.resolved().get(k))
+    want = scene.resolved()
+    # the run length may differ: an extension writes the checkpoint first, then scene.toml
+    diff = sorted(k for k in set(saved) | set(want)
+                  if k not in RUN_LENGTH and saved.get(k) != want.get(k))
+    if diff:
         raise SimulationError(f"checkpoint {str(checkpoint)!r} does not belong to this run "
                               f"directory: its scene differs from {layout.SCENE} in "
                               f"{', '.join(diff)}")
