@@ -216,6 +216,8 @@ class Simulation:
             if self.directory is not None:  # the lock stays held until close() ...
                 try:
                     if status == "completed":
+                        if self.engine.step_count < self.scene.total_steps:
+                            status = "stopped"  # this run() call ended, the run has not
                         self._save_checkpoint(status)
                     else:
                         with contextlib.suppress(OSError):

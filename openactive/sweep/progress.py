@@ -30,7 +30,7 @@ class Progress:
         self.cost = float(cost)
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled
-        self.done = self.running = self.failed = self.skipped = 0
+        self.done = self.running = self.failed = self.skipped = self.resumed = 0
         self.cost_done = 0.0
         self._start = time.monotonic()
         self._last = ""
@@ -45,15 +45,19 @@ class Progress:
         else:
             eta = "?"
         skipped = f" ({self.skipped} already done)" if self.skipped else ""
+        if self.resumed:
+            skipped += f", {self.resumed} resuming from checkpoints"
         return (f"sweep: {self.done}/{self.total} done{skipped}, {self.running} running, "
                 f"{self.failed} failed | {_clock(elapsed)} elapsed, ETA {eta}")
 
     def update(self, *, done: int | None = None, running: int | None = None,
                failed: int | None = None, skipped: int | None = None,
+               resumed: int | None = None,
                cost_done: float | None = None) -> None:
         """Set some counts and redraw."""
         for name, value in (("done", done), ("running", running), ("failed", failed),
-                            ("skipped", skipped), ("cost_done", cost_done)):
+                            ("skipped", skipped), ("resumed", resumed),
+                            ("cost_done", cost_done)):
             if value is not None:
                 setattr(self, name, value)
         self.draw()

@@ -23,7 +23,8 @@ SCALARS: tuple[str, ...] = (
 )
 #: Columns of a row besides the grid keys and the scalars.
 HEAD = ("name",)
-TAIL = ("model", "N", "steps", "status", "message", "threads", "seconds", "directory")
+TAIL = ("model", "N", "steps", "force_prefactor", "status", "message", "threads", "seconds",
+        "directory")
 SEED = "seed"
 
 

@@ -29,6 +29,7 @@ from urllib.parse import urlparse
 
 from openactive import threads as _threads
 from openactive.atomic import atomic_write_json
+from openactive.errors import SimulationError
 from openactive.run_directory import RunDirectory
 from openactive.sweep import results as _results
 from openactive.sweep.progress import Progress
@@ -105,6 +106,28 @@ def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
     out.update(status="completed", message=None, seconds=time.perf_counter() - t0)
     atomic_write_json(d / ROW_FILE, {"scene": scene, "row": out})
     return out
+
+
+def mark_interrupted(directory: Path) -> bool:
+    """After a sweep's Ctrl-C: a run whose metadata still says "running" but whose lock is
+    free (its worker is gone) is marked "interrupted", as a run interrupted by itself is;
+    True if it was. A run still locked (a worker finishing its checkpoint) is left alone."""
+    run = RunDirectory(directory)
+    try:
+        meta = run.metadata()
+    except SimulationError:
+        return False
+    if meta.get("status") != "running":
+        return False
+    try:
+        run.lock()
+    except SimulationError:
+        return False
+    try:
+        run.write_metadata({**meta, "status": "interrupted"})
+    finally:
+        run.unlock()
+    return True
 
 
 def finished_row(directory: str | Path, scene: dict[str, Any]) -> dict[str, Any] | None:
@@ -303,7 +326,8 @@ class Sweep:
         bar = Progress(total=len(self.points), cost=sum(p.cost for p in todo),
                        stream=self.stream, enabled=self.progress)
         n_failed = sum(r["status"] != "completed" for r in rows.values())
-        bar.update(done=len(rows), skipped=len(skipped), failed=n_failed)
+        resumed = sum(RunDirectory(self.output / p.name).has_checkpoint for p in todo)
+        bar.update(done=len(rows), skipped=len(skipped), failed=n_failed, resumed=resumed)
         if todo:
             for name, row in self._compute(todo, bar, len(rows), n_failed):
                 rows[name] = row
@@ -312,8 +336,10 @@ class Sweep:
         return self._write([rows[p.name] for p in self.points], skipped)
 
     def _row(self, p: Point) -> dict[str, Any]:
+        f_convention = (p.scene or {}).get("force_prefactor", 1.0)  # applied f = this x f
         return {"name": p.name, **p.params, "model": p.model, "N": p.n or None,
-                "steps": p.steps or None, "directory": str(self.output / p.name)}
+                "steps": p.steps or None, "force_prefactor": f_convention,
+                "directory": str(self.output / p.name)}
 
     def _client(self):
         from distributed import Client, LocalCluster
@@ -380,11 +406,19 @@ class Sweep:
                 bar.update(done=done, running=running, failed=failed, cost_done=cost_done)
                 if pending:
                     time.sleep(0.2)
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
+        else:
+            interrupted = False
         finally:
             if own:
                 client.close()
             if cluster is not None:
                 cluster.close()
+            if interrupted:
+                for p in todo:
+                    mark_interrupted(self.output / p.name)
 
     def _write(self, rows: list[dict[str, Any]], skipped: list[str]) -> SweepResult:
         from openactive.figures.sweep import plot_order_vs_f, plot_u2_vs_n

@@ -34,6 +34,7 @@ scene) is skipped as long as its scene is unchanged; a changed [analysis] does n
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Mapping
@@ -286,7 +287,9 @@ def _check_keys(base: dict[str, Any], keys: list[str], model_values: list | None
         if key in every:
             raise SweepError(f"grid key {key!r} is not a key of model(s) {models} (it is used "
                              f"by {', '.join(registry.models_using(key))})")
-        raise SweepError(f"grid key {key!r} is not a scene key; scene keys of {models}: "
+        close = difflib.get_close_matches(key, sorted(every), n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise SweepError(f"grid key {key!r} is not a scene key; {hint}scene keys of {models}: "
                          f"{', '.join(sorted(known))}")
 
 
