@@ -25,12 +25,14 @@ directory is ever deleted or overwritten unless this package wrote it.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import errno
 import hashlib
 import json
 import os
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -423,12 +425,27 @@ def read_segment_header(path: Path) -> tuple[np.ndarray, tuple[int, ...]]:
                               f"({type(exc).__name__}: {exc})") from None
 
 
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence what C code prints on file descriptor 1 (the DCD plugin's "dcdplugin) ..."
+    lines on every file it opens), restoring it afterwards."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _check_dcd(path: Path, frames: int, n: int) -> None:
     """A DCD segment must open and hold ``frames`` frames of ``n`` atoms."""
     import mdtraj
 
     try:
-        with mdtraj.formats.DCDTrajectoryFile(str(path), "r") as dcd:
+        with quiet_stdout(), mdtraj.formats.DCDTrajectoryFile(str(path), "r") as dcd:
             xyz = dcd.read()[0]
     except Exception as exc:  # noqa: BLE001 - any failure to read is corruption
         raise SimulationError(f"segment {str(path)!r} is corrupt or truncated "

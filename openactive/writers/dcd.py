@@ -1,9 +1,11 @@
 """DCDWriter: the positions of a run as DCD segments, ``trajectory/NNNNNN.dcd``, plus
 ``topology.pdb`` (float32, z = 0, for mdtraj and VMD)::
 
-    mdtraj.load(sorted(glob("DIR/trajectory/*.dcd")), top="DIR/topology.pdb")
+    openactive.trajectory.load_mdtraj("DIR")
 
-gives positions in reduced units (DCD stores Angstrom; mdtraj turns them back into nm = [length]).
+joins the segments into one ``mdtraj.Trajectory`` with the run's times (``mdtraj.load`` of
+the files alone numbers each file's frames from 0 again); positions are in reduced units (DCD
+stores Angstrom; mdtraj turns them back into nm = [length]).
 """
 
 from __future__ import annotations
