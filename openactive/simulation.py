@@ -16,6 +16,7 @@ import contextlib
 import datetime
 import platform
 import signal
+import sys
 import threading
 import time
 import weakref
@@ -41,6 +42,37 @@ from openactive.writers.writer import Writer
 
 #: Longest chunk of steps between two looks at Ctrl-C and the blow-up check.
 MAX_CHUNK = 1000
+
+
+#: A start-up step longer than this says what it is doing (Numba compiling) [s].
+SLOW_START_S = 2.0
+
+
+@contextlib.contextmanager
+def notice_if_slow(enabled: bool, what: str, after_s: float = SLOW_START_S) -> Iterator[None]:
+    """Say on stderr what is happening when the enclosed work takes longer than ``after_s``
+    (Numba compiles a model's kernels on its first run on a machine), then how long it took;
+    silent when it is quick or ``enabled`` is false."""
+    if not enabled:
+        yield
+        return
+    t0 = time.perf_counter()
+    said = threading.Event()
+
+    def say() -> None:
+        said.set()
+        print(f"openactive: {what} ...", file=sys.stderr, flush=True)
+
+    timer = threading.Timer(after_s, say)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+        if said.is_set():
+            print(f"openactive: ... ready after {time.perf_counter() - t0:.1f} s",
+                  file=sys.stderr, flush=True)
 
 
 def make_engine(scene: Scene) -> Engine:
@@ -113,7 +145,11 @@ class Simulation:
         self.progress = progress
         check_time_step(scene)
         self.threads = threads.configure(scene.threads)
-        self.engine = make_engine(scene)
+        with notice_if_slow(progress, f"building the {scene.model} engine (Numba compiles its "
+                            "kernels on the first run on this machine, then loads them from "
+                            "its cache)"):
+            self.engine = make_engine(scene)
+        self._warm = False  # the step kernels have run once in this process
         self.directory: RunDirectory | None = None
         self.writers: list[Writer] = []
         self._segments = 0
@@ -187,7 +223,10 @@ class Simulation:
                 while self.engine.step_count < end:
                     now = self.engine.step_count
                     stop = min(end, self._next_stop(now))
-                    self.engine.run(stop - now)
+                    with notice_if_slow(self.progress and not self._warm, "compiling the step "
+                                        "kernels (first run on this machine only)"):
+                        self.engine.run(stop - now)
+                    self._warm = True
                     self._steps_run += stop - now
                     frame = self._check(last, stop - now)
                     last = frame.positions

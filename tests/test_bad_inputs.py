@@ -132,3 +132,20 @@ def test_version_is_printed(capsys) -> None:
         main(["--version"])
     assert done.value.code == 0
     assert capsys.readouterr().out.strip() == f"openactive {openactive.__version__}"
+
+
+def test_a_slow_start_says_what_it_is_doing_and_how_long_it_took(capsys) -> None:
+    import time as _time
+
+    from openactive.simulation import notice_if_slow
+
+    with notice_if_slow(True, "compiling the step kernels", after_s=0.05):
+        _time.sleep(0.3)
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == "openactive: compiling the step kernels ..."
+    assert err[1].startswith("openactive: ... ready after 0.")
+    with notice_if_slow(True, "quick", after_s=1.0):
+        pass
+    with notice_if_slow(False, "disabled", after_s=0.0):
+        _time.sleep(0.1)
+    assert capsys.readouterr().err == ""
