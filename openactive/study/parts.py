@@ -186,7 +186,7 @@ def sweep_spec(path: str | Path, override: Mapping[str, Any] | None = None):
 
 def run_part(name: str, path: str | Path, out: str | Path,
              override: Mapping[str, Any] | None, client: Any = None, progress: bool = True,
-             preset: str = "small") -> Part:
+             preset: str = "small", stream: Any = None) -> Part:
     """Run one sweep into ``out/<name>/`` (finished points are skipped) and collect its runs.
 
     Args:
@@ -197,6 +197,7 @@ def run_part(name: str, path: str | Path, out: str | Path,
         client: a ``distributed.Client`` to run on (default: the sweep's own LocalCluster).
         progress: the sweep's progress lines.
         preset: the preset, recorded in the part's provenance.
+        stream: where the progress lines go (default stderr).
 
     Raises:
         RuntimeError: a point failed (its message is in ``OUT/<part>/failed.json``).
@@ -206,7 +207,8 @@ def run_part(name: str, path: str | Path, out: str | Path,
     tables, spec = sweep_spec(path, override)
     directory = Path(out) / name
     t0 = time.perf_counter()
-    result = openactive.Sweep(spec, directory, scheduler=client, progress=progress).run()
+    result = openactive.Sweep(spec, directory, scheduler=client, progress=progress,
+                              stream=stream).run()
     if not result.ok:
         msgs = "; ".join(f"{r['name']}: {r.get('message')}" for r in result.failed)
         raise RuntimeError(f"part {name!r} of {path}: {len(result.failed)} point(s) "

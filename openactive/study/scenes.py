@@ -5,6 +5,7 @@ and :func:`run_scene`, which runs the parts, analyzes and draws them and writes 
 from __future__ import annotations
 
 import shutil
+import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -28,6 +29,26 @@ PRESETS = ("small", "paper")
 
 
 @dataclass
+class PartLines:
+    """Progress lines of one of several parts run together: each line on its own, prefixed
+    with the part's name (not redrawn in place, so that parts do not overwrite each other)."""
+
+    def __init__(self, part: str, stream: Any = None) -> None:
+        self.part, self.stream = part, stream if stream is not None else sys.stderr
+
+    def isatty(self) -> bool:
+        return False
+
+    def write(self, text: str) -> int:
+        lines = [line for line in text.splitlines() if line.strip()]
+        for line in lines:
+            self.stream.write(f"[{self.part}] {line}\n")
+        return len(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
 class SceneDef:
     """What a scene's ``run.py`` declares.
 
@@ -165,9 +186,9 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
             futures = {
                 name: pool.submit(_parts.run_part, name,
                                   sweep_file(where, name, presets[name]), root(presets[name]),
-                                  override(name), client=client,
-                                  progress=progress and len(scene.parts) == 1,
-                                  preset=presets[name])
+                                  override(name), client=client, progress=progress,
+                                  preset=presets[name],
+                                  stream=None if len(scene.parts) == 1 else PartLines(name))
                 for name, where in scene.parts.items()
             }
             parts = {name: fut.result() for name, fut in futures.items()}

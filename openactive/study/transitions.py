@@ -1,0 +1,84 @@
+"""A transition located from both sides, as the study located its transitions: runs from the
+ordered lattice and from a disordered (liquid) start at each f, judged by whether the two
+starts meet.
+
+At each f the two starts' order parameter (Psi_6 over the steady window, mean and error over
+seeds) either agrees, within ``max(sigmas x the combined error, tolerance)``, and the state is
+that of both (solid above the threshold, liquid below), or it does not: the ordered start stays
+ordered and the disordered one disordered (hysteresis, or coexistence at a first-order
+transition), or the runs are too short to tell, which the finite-time linear response of the
+crystal decides (its slowest relaxation time against the run). The melting interval the runs
+support is then ``[the largest f below which both starts are solid, the smallest f above it
+where both are liquid]``; the f where they split lie inside it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+#: The two starts agree within this many combined standard errors ...
+SIGMAS = 3.0
+#: ... or within this absolute difference of Psi_6, if wider (seed-to-seed scatter near the
+#: transition is larger than the block errors say).
+TOLERANCE = 0.05
+
+
+def state(mean: float, threshold: float) -> str:
+    """``"solid"`` at or above ``threshold``, ``"liquid"`` below."""
+    return "solid" if mean >= threshold else "liquid"
+
+
+def both_starts(f: Sequence[float], ordered: Sequence[Sequence[float]],
+                disordered: Sequence[Sequence[float]], threshold: float = 0.5,
+                sigmas: float = SIGMAS, tolerance: float = TOLERANCE) -> dict[str, Any]:
+    """Per f, whether the ordered and the disordered start meet, and the interval they support.
+
+    Args:
+        f: the force amplitudes, increasing.
+        ordered, disordered: ``(mean, error)`` of the order parameter at each f from the
+            lattice and from the disordered start (error NaN or 0: unknown, the tolerance
+            alone decides).
+        threshold: solid at or above it, liquid below.
+        sigmas, tolerance: the agreement criterion (module docstring).
+
+    Returns:
+        ``{"f", "state"}`` (per f: ``"solid"``, ``"liquid"`` or ``"split"``, the two starts
+        disagreeing), ``"split"`` (the f where they disagree, with which start is in which
+        state), ``"melting_interval"`` (``[lo, hi]``, None where the runs do not bracket
+        it), ``"how"`` (how the interval was decided, in words).
+    """
+    f = [float(x) for x in f]
+    if not (len(f) == len(ordered) == len(disordered)) or not f:
+        raise ValueError(f"f, ordered and disordered need one entry per f; got {len(f)}, "
+                         f"{len(ordered)}, {len(disordered)}")
+    if any(b <= a for a, b in zip(f, f[1:], strict=False)):
+        raise ValueError(f"f must increase, got {f}")
+    states, split = [], []
+    for x, (mo, eo), (md, ed) in zip(f, ordered, disordered, strict=True):
+        err = math.hypot(*(e if e == e and e is not None else 0.0 for e in (eo, ed)))
+        if abs(mo - md) <= max(sigmas * err, tolerance):
+            states.append(state(0.5 * (mo + md), threshold))
+        else:
+            states.append("split")
+            split.append({"f": x, "ordered": state(mo, threshold),
+                          "disordered": state(md, threshold), "difference": mo - md})
+    lo = hi = None
+    for x, s in zip(f, states, strict=True):
+        if s != "solid":
+            break
+        lo = x
+    if lo is not None:
+        hi = next((x for x, s in zip(f, states, strict=True) if x > lo and s == "liquid"), None)
+    interval = [lo, hi] if lo is not None and hi is not None else None
+    if interval is None:
+        how = ("not bracketed: the runs have no f where both starts are solid below one "
+               "where both are liquid")
+    elif any(lo < s["f"] < hi for s in split):
+        how = (f"both starts solid up to f = {lo:g} and liquid from f = {hi:g}; between them "
+               "the ordered start stays ordered and the disordered one disordered (hysteresis, "
+               "or coexistence of a first-order transition)")
+    else:
+        how = f"both starts solid up to f = {lo:g} and both liquid from f = {hi:g}"
+    return {"f": f, "state": states, "split": split, "melting_interval": interval, "how": how}
