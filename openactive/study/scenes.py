@@ -28,7 +28,6 @@ from openactive.study.parts import (
 PRESETS = ("small", "paper")
 
 
-@dataclass
 class PartLines:
     """Progress lines of one of several parts run together: each line on its own, prefixed
     with the part's name (not redrawn in place, so that parts do not overwrite each other)."""
@@ -49,6 +48,7 @@ class PartLines:
         self.stream.flush()
 
 
+@dataclass
 class SceneDef:
     """What a scene's ``run.py`` declares.
 
