@@ -26,6 +26,8 @@ HERE = Path(__file__).resolve().parent
 MODELS = ("pabp", "abp")
 STARTS = ("lattice", "disordered")
 THRESHOLD = 0.5
+#: Where a defect fraction of 0 is drawn on the log axis.
+DEFECT_FLOOR = 1e-4
 
 
 def _point(runs: list) -> dict:
@@ -93,10 +95,13 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
             ax = axes[row, col]
             for start, style in (("lattice", {"mfc": "C0"}), ("disordered", {"mfc": "none"})):
                 y = [p[start][key] for p in m["points"]]
+                if key == "defect_fraction":  # none on a log axis: drawn at the floor
+                    y = [max(v, DEFECT_FLOOR) for v in y]
                 err = [p[start].get(f"{key}_err") or 0 for p in m["points"]]
                 ax.errorbar(f, y, err, marker="o" if start == "lattice" else "s", ms=5,
                             color="C0" if start == "lattice" else "C3", capsize=2,
-                            label=f"from the {start}", **style)
+                            label=f"from the {start} start" if start == "disordered"
+                            else "from the lattice", **style)
             if m["melting_interval"]:
                 ax.axvspan(*m["melting_interval"], color="0.88", zorder=0)
             for s in m["split"]:
@@ -109,7 +114,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         axes[-1, col].set_xlabel("f")
     axes[0, 0].set_ylabel(r"$\Psi_6$")
     axes[1, 0].set_ylabel(r"$\Psi_{q_0}$")
-    axes[2, 0].set_ylabel("defect fraction (z != 6)")
+    axes[2, 0].set_ylabel(f"defect fraction (z != 6)\n(floor {DEFECT_FLOOR:g} = none)")
     axes[0, 0].legend(frameon=False, fontsize=8)
     fig.suptitle(f"melting from both sides ({study.preset_label(summary)}): shaded the "
                  "interval both starts support, dotted where they split", fontsize=10)
@@ -126,9 +131,9 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
             ax.plot([], [], color=f"C{k}", label=f"f = {f:g}")
         ax.plot([], [], color="k", ls="--", label="from the disordered start")
         ax.set_xlabel("t [time]")
-        ax.set_title(model, fontsize=10)
+        ax.set_title(f"{model} N = {summary['parts'][model]['N'][0]}", fontsize=10)
+        ax.legend(frameon=False, fontsize=7)
     axes[0, 0].set_ylabel(r"$|\langle\psi_6\rangle|(t)$")
-    axes[0, -1].legend(frameon=False, fontsize=7)
     return paths + study.save_figure(fig, out, "melting_psi6_t.png")
 
 
