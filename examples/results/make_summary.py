@@ -12,9 +12,12 @@ the runs and their analyses, one core each, summed over the parts used) and from
 
 - ``u2_inf``, ``u2_inf_err`` (pABP, jtVM) and ``C_f``, ``C_f_err``, ``eta``, ``eta_err`` (ABP,
   SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with their N range
-  and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not hold);
-  for ABP and SPVM also ``C_f_affine``, ``eta_affine`` (+ errors, chi^2/dof): the growth rate
-  of the affine law b + C^f log sqrt(N), free of the offset the one-parameter law sets to 0;
+  and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not hold).
+  For ABP and SPVM the headline C^f and eta are the growth rate of the affine law
+  b + C^f log sqrt(N), the offset b holding the short-wavelength modes (what the study means
+  by the growth of <u^2> with log sqrt(N)); the one-parameter law through the origin is kept
+  as ``C_f_through_origin``, ``eta_through_origin`` (+ errors, chi^2/dof), which its chi^2
+  rejects;
 - ``melting_interval``: where Psi_6 crosses 1/2 on the f grid: pABP and jtVM from
   ``order_vs_f``, ABP from ``c6_cq0_vs_f`` (its f grid through ABP melting);
 - ``sq_exponent`` (+ ``_err``, ``_q_range``): the small-q exponent of S(q) (``sq_over_f2``),
@@ -53,6 +56,16 @@ HERE = Path(__file__).resolve().parent
 EXAMPLES = HERE.parent
 RUNS = HERE / "runs"
 OUT = HERE / "summary.json"
+
+#: The particle-wise models' headline fit keys -> the u2_vs_N fit keys they come from: the
+#: affine law's growth rate first, the law through the origin kept under its own name.
+HEADLINE_FIT = {
+    "C_f": "C_f_affine", "C_f_err": "C_f_affine_err", "C_f_chi2_dof": "affine_chi2_dof",
+    "eta": "eta_affine", "eta_err": "eta_affine_err",
+    "C_f_through_origin": "C_f", "C_f_through_origin_err": "C_f_err",
+    "C_f_through_origin_chi2_dof": "C_f_chi2_dof", "eta_through_origin": "eta",
+    "eta_through_origin_err": "eta_err",
+}
 
 #: model -> the f of its headline numbers (the study's convention).
 HEADLINE_F = {"pabp": 0.1, "abp": 0.05, "jtvm": 0.02, "spvm": 0.02}
@@ -115,15 +128,15 @@ def build() -> dict:
         e = Entry(model)
         fit = u2["models"][model]["fit"]
         keys = (["u2_inf", "u2_inf_err", "u2_inf_chi2_dof"] if model in ("pabp", "jtvm")
-                else ["C_f", "C_f_err", "C_f_chi2_dof", "eta", "eta_err", "C_f_affine",
-                      "C_f_affine_err", "eta_affine", "eta_affine_err", "affine_chi2_dof"])
+                else list(HEADLINE_FIT))
         if model in ("pabp", "jtvm", "abp"):
             keys.append("q0_sq")
-        e.values.update({k: fit[k] for k in keys})
+        names = {k: HEADLINE_FIT.get(k, k) for k in keys}  # summary key -> fit key
+        e.values.update({k: fit[names[k]] for k in keys})
         e.values["u2_fit_N_range"] = fit["N_range"]
         if "linear_response" in fit:  # the same fits of the fit-free prediction
-            e.values.update({f"{k}_linear_response": fit["linear_response"][k]
-                             for k in keys if k in fit["linear_response"]})
+            e.values.update({f"{k}_linear_response": fit["linear_response"][names[k]]
+                             for k in keys if names[k] in fit["linear_response"]})
         e.use(u2, model, keys)
         if model in ("pabp", "jtvm"):
             e.values["melting_interval"] = order["models"][model]["melting_interval"]

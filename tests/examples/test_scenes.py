@@ -385,9 +385,15 @@ def test_results_summary_is_rebuilt_from_the_committed_runs():
         presets = sorted({src["preset"] for src in entry["sources"]})
         assert set(presets) <= {"small", "paper"}
         assert entry["preset"] == (presets[0] if len(presets) == 1 else presets)
-        for k in ("u2_inf", "C_f", "eta", "q0_sq"):
+        fit = u2["models"][model]["fit"]
+        for k in ("u2_inf", "q0_sq"):
             if k in keys:
-                assert entry[k] == u2["models"][model]["fit"][k]
+                assert entry[k] == fit[k]
+        if "C_f" in keys:  # the headline is the affine law's growth rate, the study's C^f
+            assert (entry["C_f"], entry["eta"]) == (fit["C_f_affine"], fit["eta_affine"])
+            assert entry["C_f_chi2_dof"] == fit["affine_chi2_dof"]
+            assert (entry["C_f_through_origin"], entry["eta_through_origin"]) == (
+                fit["C_f"], fit["eta"])
     assert committed["pabp"]["melting_interval"] == order["models"]["pabp"]["melting_interval"]
     assert committed["pabp"]["convention"]["force_prefactor"] == 0.5
     assert committed["spvm"]["convention"]["D_r"] == pytest.approx(0.2)  # 1/tau, the study's
