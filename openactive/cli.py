@@ -1,5 +1,5 @@
-"""Command line: ``openactive run [SCENE] [-o DIR]``, ``openactive resume DIR``,
-``openactive analyze DIR [--what ...]``, ``openactive sweep SWEEP.toml -o DIR``."""
+"""Command line: openactive run [SCENE] [-o DIR], openactive resume DIR, openactive analyze
+DIR [--what ...], openactive sweep SWEEP.toml -o DIR."""
 
 from __future__ import annotations
 
@@ -135,7 +135,11 @@ def parser() -> argparse.ArgumentParser:
                        "and its figures (snapshot.png, structure_factor.png)")
     analyze = sub.add_parser("analyze", help="measure S(q), order, correlations, MSD of a run")
     analyze.add_argument("directory")
-    analyze.add_argument("--what", nargs="+", default=None, help="measurements (default: all)")
+    from openactive.pipeline.run import DEFAULT_WHAT, WHAT
+
+    analyze.add_argument("--what", nargs="+", default=None, choices=WHAT, metavar="WHAT",
+                         help=f"measurements, any of: {', '.join(WHAT)} (default: "
+                         f"{', '.join(DEFAULT_WHAT)}; the movie only when asked for)")
     analyze.add_argument("--q-max", type=float, default=None, metavar="Q",
                          help="largest |q| of S(q) [1/length] (default: 1.25 times the first "
                          "Bragg peak 4 pi / (sqrt(3) a) of the run's reference lattice)")
