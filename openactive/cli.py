@@ -137,7 +137,7 @@ def parser() -> argparse.ArgumentParser:
     analyze.add_argument("directory")
     from openactive.pipeline.run import DEFAULT_WHAT, WHAT
 
-    analyze.add_argument("--what", nargs="+", default=None, choices=WHAT, metavar="WHAT",
+    analyze.add_argument("--what", nargs="+", default=None, metavar="WHAT",
                          help=f"measurements, any of: {', '.join(WHAT)} (default: "
                          f"{', '.join(DEFAULT_WHAT)}; the movie only when asked for)")
     analyze.add_argument("--q-max", type=float, default=None, metavar="Q",
