@@ -143,6 +143,9 @@ COMMON: tuple[Parameter, ...] = (
     key("output_every", "int", 100, "steps between frames", low=1, high=10**12),
     key("checkpoint_every", "int", 1000, "steps between checkpoints (a multiple of "
         "output_every)", low=1, high=10**12),
+    key("log_every", "int", None, "steps between rows of state.csv (step, time, energy, "
+        "Psi_6, Psi_q0, <u^2>, T1 count, steps/s; also in each GSD frame's log/); unset = no "
+        "log", low=1, high=10**12),
     key("formats", "formats", ["npz", "dcd", "gsd"], "trajectory formats written: `npz` "
         "(float64 frames), `dcd` (+ topology.pdb, mdtraj/VMD), `gsd` (HOOMD, OVITO, freud)"),
     key("allow_unstable_dt", "bool", False, "run even if dt exceeds the linear stability bound "

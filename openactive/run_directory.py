@@ -56,6 +56,7 @@ GSD_INDEX = "trajectory.gsd.json"
 SNAPSHOT = "snapshot.png"
 STRUCTURE_FACTOR = "structure_factor.png"
 ANALYSIS = "analysis"
+STATE_LOG = "state.csv"
 ANALYSIS_SUMMARY = "summary.json"
 #: The arrays ``openactive analyze`` writes, ``analysis/<name>.npz``.
 ANALYSES = ("structure", "spectrum", "order", "correlation", "dynamics", "timeseries")
@@ -63,7 +64,7 @@ ANALYSES = ("structure", "spectrum", "order", "correlation", "dynamics", "timese
 #: The files a run writes at its top level (a fresh run refuses to overwrite any of them
 #: when the directory is not already one of ours).
 OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, GSD_INDEX, SNAPSHOT,
-             STRUCTURE_FACTOR)
+             STRUCTURE_FACTOR, STATE_LOG)
 #: Segment folders and the suffix of their files.
 SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")

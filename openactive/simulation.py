@@ -529,8 +529,15 @@ class Simulation:
             out.append(FrameWriter(directory, trigger))
         if "dcd" in formats:
             out.append(DCDWriter(directory, trigger, self.engine.reference(), self.engine.box))
+        log = None
+        if self.scene.log_every is not None:
+            from openactive.state_log import StateLog
+
+            log = StateLog(directory, Periodic(self.scene.log_every), self.engine,
+                           self.scene.n_x)
+            out.append(log)
         if "gsd" in formats:
-            gsd = _gsd_writer(directory, trigger, self)
+            gsd = _gsd_writer(directory, trigger, self, log)
             if gsd is not None:
                 out.append(gsd)
         return out
@@ -561,15 +568,18 @@ class Simulation:
         self.directory.write_metadata(meta)
 
 
-def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation) -> Writer | None:
-    """The GSD writer, when its module is installed (``gsd``)."""
+def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation,
+                log: Any = None) -> Writer | None:
+    """The GSD writer, when its module is installed (``gsd``); with a state ``log``, each frame
+    carries its quantities in ``log/openactive/``."""
     try:
         from openactive.writers.gsd import GSDWriter
     except ImportError:
         return None
     return GSDWriter(directory, trigger, scene=sim.scene.resolved(),
                      reference=sim.engine.reference(),
-                     conventions={**sim.scene.conventions(), **sim.engine.metadata()})
+                     conventions={**sim.scene.conventions(), **sim.engine.metadata()},
+                     log=None if log is None else log.measure)
 
 
 #: The scene keys of the run length, which an extension changes (Simulation.resume(steps=)).

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,9 @@ SCHEMA_VERSION = (1, 4)
 VERTEX_DIAMETER = 0.12
 CENTROID_DIAMETER = 0.3
 
+#: The state log's quantities a frame may carry (``log/openactive/<name>``).
+LOGGED = ("energy", "Psi_6", "Psi_q0", "u2", "t1_count")
+
 #: Every chunk the writer can write, in the order it writes them within a frame (the rebuild of
 #: :meth:`GSDWriter.truncate` copies them in this order, so its bytes equal the original's).
 CHUNK_ORDER = (
@@ -69,6 +73,7 @@ CHUNK_ORDER = (
     "bonds/typeid",
     "bonds/group",
     "log/openactive/time",
+    *(f"log/openactive/{name}" for name in LOGGED),
     "log/openactive/cells",
     "log/openactive/n_vertices",
     "log/openactive/origin",
@@ -152,6 +157,8 @@ class GSDWriter(SegmentWriter):
             frame 0, ``log/openactive/reference``, float64).
         conventions: the run's conventions (force prefactor, D_r, route, ...) as a dict,
             stored in frame 0 as JSON (``log/openactive/conventions``); default none.
+        log: frame -> scalars (the state log's quantities, :mod:`openactive.state_log`),
+            written in every frame as ``log/openactive/<name>`` (float64); default none.
 
     Example:
         >>> import tempfile, numpy as np
@@ -171,7 +178,8 @@ class GSDWriter(SegmentWriter):
     """
 
     def __init__(self, directory: str | os.PathLike, trigger: Trigger, *, scene: dict,
-                 reference: np.ndarray, conventions: dict | None = None) -> None:
+                 reference: np.ndarray, conventions: dict | None = None,
+                 log: Callable[[Frame], dict[str, float]] | None = None) -> None:
         super().__init__(Path(getattr(directory, "path", directory)), trigger)
         self.scene = dict(scene)
         self.conventions = dict(conventions or {})
@@ -179,6 +187,7 @@ class GSDWriter(SegmentWriter):
         if self.reference.ndim != 2 or self.reference.shape[1] != 2:
             raise ValueError(f"GSDWriter: reference must be (N, 2), got {self.reference.shape}")
         self.model = str(self.scene.get("model", ""))
+        self.log = log
         self._shape: tuple | None = None
         self._start = 0
 
@@ -323,6 +332,9 @@ class GSDWriter(SegmentWriter):
             "log/openactive/scene": json_bytes(self.scene),
             "log/openactive/conventions": json_bytes(self.conventions),
         }
+        if self.log is not None:  # the state log's quantities, this frame's
+            for name, value in self.log(frame).items():
+                chunks[f"log/openactive/{name}"] = np.array([value], dtype=np.float64)
         if frame.angles is not None and frame.vertices is None:
             chunks["particles/orientation"] = quaternion_from_angle(frame.angles)
         if edges is not None:
@@ -349,6 +361,7 @@ class GSDWriter(SegmentWriter):
 PER_FRAME = frozenset({
     "configuration/step", "particles/position", "particles/orientation", "particles/image",
     "bonds/group", "log/openactive/time", "log/openactive/cells",
+    *(f"log/openactive/{name}" for name in LOGGED),
 })
 
 
