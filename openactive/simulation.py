@@ -406,7 +406,7 @@ class Simulation:
             longer = _run_length(scene, steps, duration)
             sim = cls(longer, progress=progress)
             sim.engine.restore(state)
-            if longer.total_steps < sim.engine.step_count:
+            if longer is not scene and longer.total_steps < sim.engine.step_count:
                 what = "steps" if steps is not None else "duration"
                 raise SimulationError(
                     f"{what} = {steps if steps is not None else duration} is "
