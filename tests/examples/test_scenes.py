@@ -289,6 +289,26 @@ def test_psi6_t(scheduler, outputs):
         assert p["u2_nearest_site_plateau_over_seeds"]["n_seeds"] == len(p["seeds"])
 
 
+def test_melting(scheduler, outputs):
+    """Both starts at each f (16 x 16, t = 300): the lattice start stays ordered where the
+    crystal is stable, the disordered start starts disordered; where both melt, they meet."""
+    s = run("melting", scheduler, outputs)
+    for model in ("pabp", "abp"):
+        m = s["models"][model]
+        pts = m["points"]
+        assert [p["f"] for p in pts] == sorted(p["f"] for p in pts)
+        low, high = pts[0], pts[-1]
+        assert low["lattice"]["Psi_6"] > 0.9  # the least driven crystal stays one
+        assert high["lattice"]["Psi_6"] < 0.5 and high["disordered"]["Psi_6"] < 0.5
+        assert m["state"][-1] == "liquid"  # melted from the lattice, still liquid from the
+        for p in pts:                      # disordered start: the starts meet
+            for start in ("lattice", "disordered"):
+                assert 0 <= p[start]["defect_fraction"] <= 1 and p[start]["seeds"] == 1
+        assert len(m["state"]) == len(pts) and m["tau_slow"] > 0
+        assert m["melting_interval_one_sided"] is not None  # Psi_6 crosses 1/2 from the lattice
+    assert {"melting.png", "melting_psi6_t.png"} <= {Path(f).name for f in s["figures"]}
+
+
 def test_theory(outputs):
     s = run("theory", None, outputs)
     # exact stationary samples against the exact lattice sums: z-scores of independent frames
