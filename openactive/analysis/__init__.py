@@ -6,6 +6,7 @@ Displacements: :func:`displacements`, :func:`nearest_site_displacements`,
 :func:`translational`, :func:`global_order`, :func:`order_timeseries`,
 :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
+Density fluctuations: :class:`NumberVariance`, :func:`number_variance` (sigma^2(R) in windows).
 Statistics: :func:`integrated_autocorrelation_time`, :func:`autocorrelation`,
 :func:`block_error`, :func:`mean_error`, :func:`plateau`, :func:`plateau_over_seeds`,
 :func:`power_law_fit`, :func:`log_law_fit`, :func:`small_q_slope`.
@@ -23,6 +24,7 @@ This package never imports OpenMM.
 """
 
 from openactive.analysis.correlation import Correlation, correlation
+from openactive.analysis.density import NumberVariance, number_variance
 from openactive.analysis.dynamics import log_lags, msd, self_intermediate_scattering
 from openactive.analysis.fit import U2Fit, u2_fit
 from openactive.analysis.order import (
@@ -66,6 +68,8 @@ from openactive.analysis.structure import (
 from openactive.analysis.system import from_system
 
 __all__ = [
+    "NumberVariance",
+    "number_variance",
     "BlockEstimate",
     "Correlation",
     "DisplacementSpectrum",
