@@ -47,7 +47,7 @@ def test_the_estimate_is_reproducible_and_bad_input_is_refused() -> None:
     a = number_variance(frame, [1.0, 2.0], seed=5)[1]
     np.testing.assert_array_equal(a, number_variance(frame, [1.0, 2.0], seed=5)[1])
     with pytest.raises(NotComputedError):
-        NumberVariance([1.0]).variance
+        _ = NumberVariance([1.0]).variance
     for radii in ([], [2.0, 1.0], [-1.0], [np.nan]):
         with pytest.raises(ValueError, match="radii"):
             NumberVariance(radii)
