@@ -7,6 +7,8 @@ Displacements: :func:`displacements`, :func:`nearest_site_displacements`,
 :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
 Density fluctuations: :class:`NumberVariance`, :func:`number_variance` (sigma^2(R) in windows).
+Defects: :func:`defect_statistics`, :func:`defect_clusters` (free and bound dislocations, free
+disclinations, from the coordination map).
 Statistics: :func:`integrated_autocorrelation_time`, :func:`autocorrelation`,
 :func:`block_error`, :func:`mean_error`, :func:`plateau`, :func:`plateau_over_seeds`,
 :func:`power_law_fit`, :func:`log_law_fit`, :func:`small_q_slope`.
@@ -24,6 +26,7 @@ This package never imports OpenMM.
 """
 
 from openactive.analysis.correlation import Correlation, correlation
+from openactive.analysis.defects import defect_clusters, defect_statistics
 from openactive.analysis.density import NumberVariance, number_variance
 from openactive.analysis.dynamics import log_lags, msd, self_intermediate_scattering
 from openactive.analysis.fit import U2Fit, u2_fit
@@ -68,6 +71,8 @@ from openactive.analysis.structure import (
 from openactive.analysis.system import from_system
 
 __all__ = [
+    "defect_clusters",
+    "defect_statistics",
     "NumberVariance",
     "number_variance",
     "BlockEstimate",
