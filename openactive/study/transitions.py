@@ -8,8 +8,11 @@ that of both (solid above the threshold, liquid below), or it does not: the orde
 ordered and the disordered one disordered (hysteresis, or coexistence at a first-order
 transition), or the runs are too short to tell, which the finite-time linear response of the
 crystal decides (its slowest relaxation time against the run). The melting interval the runs
-support is then ``[the largest f below which both starts are solid, the smallest f above it
-where both are liquid]``; the f where they split lie inside it.
+support is ``[lo, hi]``: hi the smallest f from which both starts are liquid (at every larger f
+too), lo the largest f below it where the lattice start is solid. Where both starts are solid
+at lo the interval is two-sided; where they split there (the disordered start has not ordered:
+a polycrystal coarsening slower than the run, or coexistence), the lower end rests on the
+lattice start alone, and ``how`` says so.
 """
 
 from __future__ import annotations
@@ -64,21 +67,29 @@ def both_starts(f: Sequence[float], ordered: Sequence[Sequence[float]],
             states.append("split")
             split.append({"f": x, "ordered": state(mo, threshold),
                           "disordered": state(md, threshold), "difference": mo - md})
-    lo = hi = None
-    for x, s in zip(f, states, strict=True):
-        if s != "solid":
+    hi = None
+    for k in range(len(f) - 1, -1, -1):  # both liquid from hi on
+        if states[k] != "liquid":
             break
-        lo = x
-    if lo is not None:
-        hi = next((x for x, s in zip(f, states, strict=True) if x > lo and s == "liquid"), None)
+        hi = f[k]
+    ordered_solid = [x for x, (mo, _) in zip(f, ordered, strict=True)
+                     if mo >= threshold and (hi is None or x < hi)]
+    lo = max(ordered_solid) if ordered_solid else None
     interval = [lo, hi] if lo is not None and hi is not None else None
     if interval is None:
-        how = ("not bracketed: the runs have no f where both starts are solid below one "
-               "where both are liquid")
-    elif any(lo < s["f"] < hi for s in split):
-        how = (f"both starts solid up to f = {lo:g} and liquid from f = {hi:g}; between them "
-               "the ordered start stays ordered and the disordered one disordered (hysteresis, "
-               "or coexistence of a first-order transition)")
+        how = ("not bracketed: no f where the lattice start is solid below one from which "
+               "both starts are liquid")
     else:
-        how = f"both starts solid up to f = {lo:g} and both liquid from f = {hi:g}"
+        k = f.index(lo)
+        window = [s["f"] for s in split if s["f"] <= lo]
+        if states[k] == "solid":
+            how = f"two-sided: both starts solid at f = {lo:g}, both liquid from f = {hi:g}"
+        else:
+            how = (f"both starts liquid from f = {hi:g}; below it the lattice start stays "
+                   f"solid up to f = {lo:g} while the disordered start has not ordered at "
+                   f"f = {', '.join(f'{x:g}' for x in window)} (the lower end rests on the "
+                   "lattice start alone)")
+        if any(lo < s["f"] < hi for s in split):
+            how += ("; between the ends the starts split (hysteresis, or coexistence of a "
+                    "first-order transition)")
     return {"f": f, "state": states, "split": split, "melting_interval": interval, "how": how}
