@@ -88,6 +88,15 @@ def _analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from openactive.pipeline.vtk import export_vtk
+
+    series = export_vtk(args.directory, args.output)
+    print(f"openactive: wrote {series} and its frames (open the .pvd in ParaView)",
+          file=sys.stderr)
+    return 0
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from openactive.sweep import Sweep
 
@@ -147,6 +156,13 @@ def parser() -> argparse.ArgumentParser:
                          help="the steady window starts at this fraction of the frames "
                          "(default 0.5)")
     analyze.add_argument("-q", "--quiet", action="store_true")
+    export = sub.add_parser("export", help="write a tissue run's frames as VTK polygons for "
+                            "ParaView (.vtu per frame, a .pvd series)")
+    export.add_argument("directory")
+    export.add_argument("--format", choices=("vtk",), default="vtk", help="the format "
+                        "(vtk: cells as polygons with area, perimeter, shape index, psi_6, "
+                        "sides)")
+    export.add_argument("-o", "--output", default=None, help="folder (default: DIR/vtk)")
     sweep = sub.add_parser("sweep", help="run a grid of scenes on Dask (this machine's cores "
                            "or an existing cluster)")
     sweep.add_argument("sweep_file", metavar="SWEEP.toml")
@@ -168,7 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     error (one line naming its cause), 130 on Ctrl-C at any moment (start-up included)."""
     try:
         args = parser().parse_args(argv)
-        handlers = {"run": _run, "resume": _resume, "analyze": _analyze, "sweep": _sweep}
+        handlers = {"run": _run, "resume": _resume, "analyze": _analyze, "export": _export,
+                    "sweep": _sweep}
         return handlers[args.command](args)
     except (SceneError, SimulationError, ValueError) as exc:
         print(f"openactive: error: {exc}", file=sys.stderr)
