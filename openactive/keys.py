@@ -27,7 +27,8 @@ class Parameter:
 
     Attributes:
         name: the TOML key.
-        kind: ``"int"``, ``"real"``, ``"choice"``, ``"bool"`` or ``"formats"`` (a list of
+        kind: ``"int"``, ``"real"``, ``"choice"``, ``"bool"``, ``"text"`` (a non-empty
+            string, e.g. a path) or ``"formats"`` (a list of
             :data:`FORMATS`).
         default: the default (None: unset, e.g. ``D_r`` = 1/(2 tau), or a run length given by
             the other of ``steps`` / ``duration``).
@@ -69,6 +70,10 @@ class Parameter:
                                  error=SceneError)
         if self.kind == "bool":
             return checks.boolean(label, value, error=SceneError)
+        if self.kind == "text":
+            if not isinstance(value, str) or not value.strip():
+                raise SceneError(f"{label} = {value!r} must be a non-empty string")
+            return value
         if self.kind == "formats":
             if isinstance(value, str) or not isinstance(value, (list, tuple)) or not value:
                 raise SceneError(f"{label} = {value!r} must be a non-empty list drawn from "
@@ -86,6 +91,8 @@ class Parameter:
             return " \\| ".join(f"`{c}`" for c in self.choices)
         if self.kind == "bool":
             return "true \\| false"
+        if self.kind == "text":
+            return "a path"
         if self.kind == "formats":
             return "subset of " + ", ".join(f"`{f}`" for f in FORMATS)
         def num(v: float) -> str:

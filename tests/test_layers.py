@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GROUND = {"openactive._version", "openactive.errors", "openactive.checks", "openactive.atomic",
           "openactive.crystal", "openactive.units", "openactive.frame", "openactive.trigger",
           "openactive.threads", "openactive.keys", "openactive.registry", "openactive.tissue",
-          "openactive.run_directory", "openactive.jit"}
+          "openactive.run_directory", "openactive.jit", "openactive.configuration"}
 UPPER = ("openactive.simulation", "openactive.engine", "openactive.particles",
          "openactive.vertex", "openactive.lattice", "openactive.writers",
          "openactive.trajectory", "openactive.analysis", "openactive.pipeline",

@@ -20,7 +20,7 @@ PLATFORMS = ("CPU", "Reference", "CUDA", "OpenCL", "HIP")
 GPU_PLATFORMS = ("CUDA", "OpenCL", "HIP")
 PRECISIONS = ("single", "mixed", "double")
 ROUTES = ("auto", "fused", "kernel", "numba")
-INITIAL_STATES = ("lattice", "disordered")
+INITIAL_STATES = ("lattice", "disordered", "file")
 
 _KEYS = (
     *size_keys(4), tau_key(units.TAU_DISKS),
@@ -39,8 +39,14 @@ _KEYS = (
     key("route", "choice", "auto", "`numba` (float64 Numba kernels alone, no OpenMM; default "
         "on CPU), `fused` (float64 Numba pass behind OpenMM's PythonForce; default on "
         "Reference) or `kernel` (OpenMM's own kernels; default on GPUs)", choices=ROUTES),
-    key("initial", "choice", "lattice", "`lattice` (perfect triangular crystal) or "
-        "`disordered` (random, then relaxed)", choices=INITIAL_STATES),
+    key("initial", "choice", "lattice", "`lattice` (perfect triangular crystal), "
+        "`disordered` (random, then relaxed) or `file` (a frame of `initial_file`)",
+        choices=INITIAL_STATES),
+    key("initial_file", "text", None, "with `initial = \"file\"`: a run directory or a .gsd "
+        "file to start from (its positions, and angles where it has them; they become the "
+        "reference sites)"),
+    key("initial_frame", "int", -1, "the frame of `initial_file` (negative: from the end)",
+        low=-(10**12), high=10**12),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
               "pair-activity weight beta (SPEC §1)", low=0.0, high=10.0, low_open=True)
@@ -79,6 +85,10 @@ class DiskFamily(ModelFamily):
         return choose_route(scene)
 
     def cross_check(self, v: Mapping[str, Any]) -> None:
+        if (v["initial"] == "file") != (v["initial_file"] is not None):
+            raise SceneError("scene keys 'initial' = \"file\" and 'initial_file' go together: "
+                             f"got initial = {v['initial']!r}, initial_file = "
+                             f"{v['initial_file']!r}")
         precision, platform = v["precision"], v["platform"]
         if v["route"] == "numba" and (platform != "CPU" or precision is not None):
             raise SceneError(f"scene key 'route' = 'numba' runs float64 Numba kernels on the "

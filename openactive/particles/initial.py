@@ -1,13 +1,15 @@
 """Initial states of the disk models (SPEC §1), shared by every route: the perfect triangular
-lattice (whose sites and numbering live in :mod:`openactive.crystal`) or the disordered start
-(random positions, then relaxed), and uniform angles."""
+lattice (whose sites and numbering live in :mod:`openactive.crystal`), the disordered start
+(random positions, then relaxed) or a frame read from a file, and uniform angles."""
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.optimize
 
+from openactive.configuration import read_configuration
 from openactive.crystal import lattice_spacing, triangular_lattice
+from openactive.errors import SceneError
 from openactive.particles.model import DiskModel
 from openactive.particles.pair_forces import DiskForces
 from openactive.scene import Scene
@@ -41,11 +43,33 @@ def initial_configuration(scene: Scene, model: DiskModel) -> tuple[np.ndarray, n
     uniform on [0, 2 pi). Every route starts from the same state for the same seed."""
     rng = np.random.default_rng(scene.seed)
     lattice, _ = triangular_lattice(scene.n_x, scene.n_y, lattice_spacing(scene.phi, scene.D))
+    if scene.initial == "file":
+        return from_file(scene, model, rng)
     if scene.initial == "lattice":
         positions = lattice
     else:
         positions = relax(model, random_positions(model.n, model.box, rng))
     return positions, rng.uniform(0.0, 2.0 * np.pi, model.n)
+
+
+def from_file(scene: Scene, model: DiskModel, rng: np.random.Generator
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The start read from ``initial_file`` (:func:`openactive.configuration.
+    read_configuration`): its N and box must be the scene's; angles drawn uniformly where the
+    file has none."""
+    positions, angles, box = read_configuration(scene.initial_file, scene.initial_frame)
+    if positions.shape != (model.n, 2):
+        raise SceneError(f"scene key 'initial_file' = {scene.initial_file!r} holds "
+                         f"{positions.shape[0]} particles; the scene has N = n_x n_y = "
+                         f"{model.n}")
+    if not np.allclose(box, model.box, rtol=1e-6, atol=0):
+        raise SceneError(f"scene key 'initial_file' = {scene.initial_file!r} has the box "
+                         f"{box[0]:.6g} x {box[1]:.6g}; the scene's is {model.box[0]:.6g} x "
+                         f"{model.box[1]:.6g} (n_x, n_y, phi and D set it)")
+    if angles is None:
+        angles = rng.uniform(0.0, 2.0 * np.pi, model.n)
+    return finite_array("initial positions", positions, (model.n, 2)), \
+        finite_array("initial angles", angles, (model.n,))
 
 
 def finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
