@@ -103,7 +103,8 @@ def test_readme_key_table_is_the_declared_one() -> None:
 # --------------------------------------------------------------------- property test
 def _outside(p: Parameter) -> st.SearchStrategy:
     """Values that key ``p`` must refuse."""
-    bad: list[st.SearchStrategy] = [st.sampled_from(["x", [], {}])]
+    bad: list[st.SearchStrategy] = [st.sampled_from(["x", [], {}] if p.kind != "text"
+                                                    else [[], {}, "", "  ", 3])]
     if p.kind in ("int", "real"):
         bad.append(st.sampled_from([math.nan, math.inf, -math.inf, True]))
         if p.low is not None:

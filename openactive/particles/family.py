@@ -46,7 +46,7 @@ _KEYS = (
         "file to start from (its positions, and angles where it has them; they become the "
         "reference sites)"),
     key("initial_frame", "int", -1, "the frame of `initial_file` (negative: from the end)",
-        low=-(10**12), high=10**12),
+        low=-(10**9), high=10**9),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
               "pair-activity weight beta (SPEC §1)", low=0.0, high=10.0, low_open=True)
