@@ -42,6 +42,7 @@ class ModelFamily:
         throughput: model -> steps x N per second of one run on one thread (the sweep's cost
             estimate; the machine it was measured on is in the family's module).
         label: what the models are, for the key table ("disks", "vertex tissue").
+        length_unit: the unit of length of the figures' axes ("D/2", "sqrt(A0)", "a").
         initial_state: what the run starts from, for messages ("lattice", "tiling").
         exact: the dynamics are integrated exactly (no time-step bound).
         linear_f_max: the largest applied f where the family's linear response holds (None:
@@ -53,6 +54,7 @@ class ModelFamily:
     engines: Mapping[str | None, str] = {}
     throughput: Mapping[str, float] = {}
     label: str = ""
+    length_unit: str = "length"
     initial_state: str = "lattice"
     exact: bool = False
     linear_f_max: float | None = None

@@ -106,10 +106,14 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         else:
             diameter = traj.scene.get("D")  # disks are drawn at their size
         snap = directory / SNAPSHOT
+        from openactive.pipeline.measurements import figure_labels
+
+        labels = figure_labels(traj, int(n), float(traj.times[-1]))
         plot_snapshots(pos[last], box, psi6, psi_q0, z, path=snap, D=diameter, tissue=tissue,
-                       t1_edges=t1)
+                       t1_edges=t1, labels=labels)
         sq = directory / STRUCTURE_FACTOR
-        plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None)
+        plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None,
+                                  labels=labels)
         out["files"] = [str(snap), str(sq)]
     return out
 

@@ -2,7 +2,7 @@
 matplotlib is imported lazily inside the functions, on an Agg canvas (no pyplot backend
 change)."""
 
-from openactive.figures._common import save
+from openactive.figures._common import Labels, save
 from openactive.figures.correlations import plot_correlations
 from openactive.figures.dynamics import plot_dynamics, plot_fs, plot_msd, plot_order_timeseries
 from openactive.figures.movie import write_movie
@@ -15,6 +15,7 @@ from openactive.figures.snapshots import (
 from openactive.figures.spectra import plot_displacement_spectrum, plot_structure_factor
 
 __all__ = [
+    "Labels",
     "plot_coordination",
     "plot_correlations",
     "plot_displacement_spectrum",

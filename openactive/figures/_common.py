@@ -7,10 +7,68 @@ changes the user's pyplot backend and works headless. matplotlib is imported onl
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 from openactive.atomic import atomic_path
 from openactive.crystal import mean_distance
+
+
+@dataclass(frozen=True)
+class Labels:
+    """What every per-run figure says: a title (model, N, f, t) and the units of length and
+    time of its axes (disks: D/2; tissues: sqrt(A0); the harmonic lattice: a)."""
+
+    title: str = ""
+    length: str = "length"
+    time: str = "time"
+
+    @property
+    def unit(self) -> str:
+        """The length unit, parenthesised where it is a ratio ("(D/2)")."""
+        return f"({self.length})" if "/" in self.length else self.length
+
+    @property
+    def area(self) -> str:
+        """The unit of a squared length."""
+        return rf"{self.unit}$^2$"
+
+    def q(self, symbol: str = "|q|") -> str:
+        return rf"${symbol}$ [1/{self.unit}]"
+
+    def r(self) -> str:
+        return rf"$r$ [{self.length}]"
+
+    def t(self, symbol: str = "t") -> str:
+        return rf"${symbol}$ [{self.time}]"
+
+    def apply(self, fig) -> None:
+        """Set the figure's title (when there is one)."""
+        if self.title:
+            fig.suptitle(self.title, fontsize="medium")
+
+
+NO_LABELS = Labels()
+
+
+def plain_log_ticks(ax) -> None:
+    """Readable tick labels on log axes: where an axis holds two powers of ten or more, those
+    alone; where it holds fewer, also 2 and 5 times the powers of ten, as plain numbers,
+    instead of matplotlib's crowded 'n x 10^k' minor labels. Call after plotting."""
+    import math
+
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        if axis.get_scale() != "log":
+            continue
+        lo, hi = sorted(lim)
+        decades = math.floor(math.log10(hi)) - math.ceil(math.log10(lo)) + 1 if lo > 0 else 2
+        if decades < 2:
+            axis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 5.0)))
+            axis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+        else:
+            axis.set_minor_formatter(NullFormatter())
 
 
 def new_figure(n_axes: int = 1, figsize: tuple[float, float] | None = None, **subplot_kw):

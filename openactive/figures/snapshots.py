@@ -7,7 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from openactive.figures._common import axes_or_new, disk_diameter, new_figure, save
+from openactive.figures._common import (
+    NO_LABELS,
+    Labels,
+    axes_or_new,
+    disk_diameter,
+    new_figure,
+    save,
+)
 from openactive.figures.tissue import draw_cells
 
 PHASE_CMAP = "twilight"  # perceptually uniform and cyclic: arg = -pi and +pi look the same
@@ -129,7 +136,7 @@ def plot_site_changes(positions, box, distance, ax=None, title="site changed", D
 
 
 def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None, tissue=None,
-                   t1_edges=None):
+                   t1_edges=None, labels: Labels = NO_LABELS):
     """Three panels: arg psi_6, arg psi_q0 and z_i of one frame; saved to ``path`` if given.
 
     Args:
@@ -149,6 +156,7 @@ def plot_snapshots(positions, box, psi6, psi_q0, z, path=None, D=None, tissue=No
     plot_phase(positions, box, psi6, ax=axes[0], title=r"arg $\psi_{6,i}$", D=D, **extra)
     plot_phase(positions, box, psi_q0, ax=axes[1], title=r"arg $\psi_{q_0,i}$", D=D, **extra)
     plot_coordination(positions, box, z, ax=axes[2], D=D, **extra)
+    labels.apply(fig)
     if path is not None:
         save(fig, path)
     return fig

@@ -19,12 +19,13 @@ def _errorbar(ax, x, y, err, **kw) -> None:
     ax.errorbar(x[ok], y[ok], yerr=e[ok], marker="o", ms=4, capsize=2, lw=1, **kw)
 
 
-def plot_order_vs_f(curves: list[dict], path: str | os.PathLike) -> Path:
+def plot_order_vs_f(curves: list[dict], path: str | os.PathLike, title: str = "") -> Path:
     """Psi_6 and Psi_q0 (means over seeds, standard-error bars) against f.
 
     Args:
         curves: ``[{"label", "x": f values, "Psi_6", "Psi_6_err", "Psi_q0", "Psi_q0_err"}]``.
         path: the PNG to write.
+        title: the sweep's model, N and what the error bars are.
 
     Returns:
         ``path``.
@@ -39,16 +40,20 @@ def plot_order_vs_f(curves: list[dict], path: str | os.PathLike) -> Path:
         ax.set_ylim(-0.02, 1.02)
         if any(c["label"] for c in curves):
             ax.legend(frameon=False, fontsize="small")
+    if title:
+        fig.suptitle(title, fontsize="medium")
     return save(fig, path)
 
 
-def plot_u2_vs_n(curves: list[dict], path: str | os.PathLike) -> Path:
+def plot_u2_vs_n(curves: list[dict], path: str | os.PathLike, title: str = "",
+                 length: str = "length") -> Path:
     """<u^2> (mean over seeds, standard-error bars) against N on a logarithmic N axis: a
     constant for pair-wise activity, C^f log sqrt(N) for particle-wise (SPEC §3).
 
     Args:
         curves: ``[{"label", "x": N values, "u2", "u2_err"}]``.
         path: the PNG to write.
+        title: the sweep's model and what the error bars are. length: the unit of length.
 
     Returns:
         ``path``.
@@ -58,7 +63,10 @@ def plot_u2_vs_n(curves: list[dict], path: str | os.PathLike) -> Path:
         _errorbar(ax, c["x"], c["u2"], c["u2_err"], label=c["label"] or None)
     ax.set_xscale("log")
     ax.set_xlabel(r"$N$")
-    ax.set_ylabel(r"$\langle u^2 \rangle$")
+    unit = f"({length})" if "/" in length else length
+    ax.set_ylabel(rf"$\langle u^2 \rangle$ [{unit}$^2$]")
     if any(c["label"] for c in curves):
         ax.legend(frameon=False, fontsize="small")
+    if title:
+        fig.suptitle(title, fontsize="medium")
     return save(fig, path)

@@ -28,6 +28,7 @@ class LatticeFamily(ModelFamily):
 
     models = ("lattice",)
     label = "exact harmonic lattice"
+    length_unit = "a"
     keys = {"lattice": KEYS}
     engines = {None: "openactive.lattice.engine:LatticeEngine"}
     #: site-steps/s on one thread (``benchmarks/sweep.py``, the 2-core development machine)

@@ -69,6 +69,7 @@ class DiskFamily(ModelFamily):
 
     models = DISK_MODELS
     label = "disks"
+    length_unit = "D/2"
     keys = {"abp": _KEYS, "pabp": (*_KEYS, _DPRIME)}
     engines = {"numba": "openactive.particles.numba_engine:NumbaDiskEngine",
                "fused": "openactive.particles.openmm.engine:FusedDiskEngine",

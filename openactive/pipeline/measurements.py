@@ -16,8 +16,10 @@ from openactive.analysis import (
     Correlation,
     DisplacementSpectrum,
     StaticStructureFactor,
+    displacements,
     global_order,
     hexatic,
+    mean_u2,
     msd,
     self_intermediate_scattering,
     site_change_series,
@@ -54,6 +56,28 @@ def _figure(run, path: Path) -> None:
     run.files.append(path)
 
 
+def labels(run):
+    """The per-run figures' title (model, N, f with its convention, t) and units."""
+    t_end = float(run.times[-1]) if len(run.times) else 0.0
+    return figure_labels(run.traj, run.n, t_end)
+
+
+def figure_labels(traj, n: int, t_end: float):
+    """:class:`~openactive.figures.Labels` of a run: its model, N, f (and the applied f where
+    its force_prefactor is not 1), t, and its family's unit of length."""
+    from openactive.figures import Labels
+
+    scene = traj.scene
+    try:
+        unit = family(traj.model.lower()).length_unit
+    except ValueError:
+        unit = "length"
+    f, prefactor = scene.get("f"), float(scene.get("force_prefactor", 1.0))
+    force = "" if f is None else f", f = {float(f):g}" + (
+        f" (applied {prefactor * float(f):g})" if prefactor != 1.0 else "")
+    return Labels(title=f"{traj.model or 'run'} N = {n}{force}, t = {t_end:g}", length=unit)
+
+
 def structure(run, q_max: float, dq: float, write: bool) -> dict:
     """S(q) over the static frames, its Bragg peak q0 (kept on ``run.q0``) and, if ``write``,
     ``structure.npz`` and ``structure_factor.png``."""
@@ -73,7 +97,8 @@ def structure(run, q_max: float, dq: float, write: bool) -> dict:
     if run.figures:
         from openactive.figures import plot_structure_factor, save
 
-        ax = plot_structure_factor(q_rad, S_rad, label=run.traj.model or None)
+        ax = plot_structure_factor(q_rad, S_rad, label=run.traj.model or None,
+                                   labels=labels(run))
         _figure(run, save(ax.figure, run.out / "structure_factor.png"))
     return out
 
@@ -94,7 +119,8 @@ def spectrum(run, dq: float) -> dict:
     if run.figures:
         from openactive.figures import plot_displacement_spectrum, save
 
-        ax = plot_displacement_spectrum(qu, u2q, label=traj.model or None)
+        ax = plot_displacement_spectrum(qu, u2q, q_radial=ds.q_radial, u2q_radial=ds.u2q_radial,
+                                        labels=labels(run))
         _figure(run, save(ax.figure, run.out / "displacement_spectrum.png"))
     return {"u2": ds.u2}
 
@@ -123,7 +149,8 @@ def order(run) -> dict:
 
         tissue, t1 = _tissue(run, last)
         plot_snapshots(pos[last], run.box, psi6_last, psi_q0_frames[-1], z_last,
-                       path=run.out / "snapshots.png", tissue=tissue, t1_edges=t1)
+                       path=run.out / "snapshots.png", tissue=tissue, t1_edges=t1,
+                       labels=labels(run))
         _figure(run, run.out / "snapshots.png")
     return {"Psi_6": float(psi6_t.mean()), "Psi_q0": float(psiq_t.mean()),
             "defect_fraction": float(np.mean(z_last != 6))}
@@ -151,7 +178,8 @@ def correlation(run, r_max: float | None, dr: float | None, n_frames: int) -> di
     if run.figures:
         from openactive.figures import plot_correlations, save
 
-        ax = plot_correlations(r, {r"$C_6$": C[:, 0], r"$C_{q_0}$": C[:, 1]})
+        ax = plot_correlations(r, {r"$C_6$": C[:, 0], r"$C_{q_0}$": C[:, 1]},
+                               labels=labels(run))
         _figure(run, save(ax.figure, run.out / "correlations.png"))
     return {"correlation_frames": frames.tolist()}
 
@@ -174,7 +202,10 @@ def dynamics(run, k: float | None, steady_fraction: float) -> dict:
     if run.figures:
         from openactive.figures import plot_dynamics
 
-        plot_dynamics(lag_t, m, fs, path=run.out / "dynamics.png")
+        u2 = (mean_u2(displacements(run.positions[run.static], run.reference))
+              if run.reference.shape == run.positions.shape[1:] else None)
+        plot_dynamics(lag_t, m, fs, path=run.out / "dynamics.png", u2=u2, k=k_,
+                      labels=labels(run))
         _figure(run, run.out / "dynamics.png")
     return {"k": [k_, 0.0], "msd_final": float(m[-1]), "Fs_final": float(fs[-1])}
 
@@ -196,7 +227,9 @@ def timeseries(run) -> dict:
     if run.figures:
         from openactive.figures import plot_order_timeseries, save
 
-        ax = plot_order_timeseries(run.times[run.series], ts)
+        ax = plot_order_timeseries(run.times[run.series], ts,
+                                   steady_from=float(run.times[run.steady[0]]),
+                                   labels=labels(run))
         _figure(run, save(ax.figure, run.out / "timeseries.png"))
     return {"psi6_timeseries_last": float(ts[-1])}
 

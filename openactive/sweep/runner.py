@@ -108,6 +108,26 @@ def run_point(directory: str, scene: dict[str, Any], row: dict[str, Any],
     return out
 
 
+def _sweep_title(means: list[dict[str, Any]], with_n: bool) -> str:
+    """The sweep figures' title: the models (and N), and what the error bars are."""
+    models = sorted({str(r["model"]) for r in means if r.get("model")})
+    sizes = sorted({int(r["N"]) for r in means if r.get("N")})
+    seeds = sorted({int(r.get("n_seeds") or 0) for r in means})
+    n = f", N = {', '.join(map(str, sizes))}" if with_n and sizes else ""
+    bars = (f"error bars: standard error over {'/'.join(map(str, seeds))} seeds"
+            if seeds and max(seeds) > 1 else "one seed: no error bars")
+    return f"{', '.join(models)}{n}; {bars}"
+
+
+def _length_unit(means: list[dict[str, Any]]) -> str:
+    """The unit of length of the sweep's models (their family's), "length" if they differ."""
+    from openactive.registry import family, models
+
+    names = {str(r["model"]) for r in means if r.get("model")} & set(models())
+    units = {family(m).length_unit for m in names}
+    return units.pop() if len(units) == 1 else "length"
+
+
 def mark_interrupted(directory: Path) -> bool:
     """After a sweep's Ctrl-C: a run whose metadata still says "running" but whose lock is
     free (its worker is gone) is marked "interrupted", as a run interrupted by itself is;
@@ -432,11 +452,14 @@ class Sweep:
         scalars = set(_results.scalars_present(rows))
         if "f" in keys and {"Psi_6", "Psi_q0"} <= scalars:
             curves = _results.series(means, keys, "f", ("Psi_6", "Psi_q0"))
-            figures.append(plot_order_vs_f(curves, self.output / "order_vs_f.png"))
+            figures.append(plot_order_vs_f(curves, self.output / "order_vs_f.png",
+                                           title=_sweep_title(means, with_n=True)))
         n_values = {r.get("N") for r in means if r.get("N")}
         if len(n_values) > 1 and "u2" in scalars:
             curves = _results.series(means, keys, "N", ("u2",))
-            figures.append(plot_u2_vs_n(curves, self.output / "u2_vs_N.png"))
+            figures.append(plot_u2_vs_n(curves, self.output / "u2_vs_N.png",
+                                        title=_sweep_title(means, with_n=False),
+                                        length=_length_unit(means)))
         failed = [r for r in rows if r.get("status") != "completed"]
         return SweepResult(rows=rows, means=means, failed=failed, skipped=skipped,
                            directory=self.output, figures=figures)

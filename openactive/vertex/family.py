@@ -38,6 +38,7 @@ class TissueFamily(ModelFamily):
 
     models = VERTEX_MODELS
     label = "vertex tissue"
+    length_unit = r"$\sqrt{A_0}$"
     keys = {"jtvm": _KEYS, "spvm": (*_KEYS, D_R_KEY)}
     engines = {None: "openactive.vertex.engine:VertexEngine"}
     #: cell-steps/s of one run on one thread at N = 1024, frames every 500 steps, the 2-core
