@@ -1,4 +1,4 @@
-"""LAMMPS's ABP (SPEC §1) on the same scene as openactive: the peer engine of the benchmarks.
+"""LAMMPS's ABP (science §1) on the same scene as openactive: the peer engine of the benchmarks.
 
 LAMMPS comes from PyPI (``pip install 'openactive[peers]'``, i.e. ``lammps[mpi]``, which brings
 its own MPICH). The run goes through LAMMPS's own executable in a subprocess (``mpiexec -n R``

@@ -1,6 +1,6 @@
 """Benchmark: the exact Fourier-space LatticeEngine vs a real-space Euler-Maruyama baseline.
 
-Both simulate the harmonic triangular lattice of SPEC §3 under OU force noise (k = zeta = 1,
+Both simulate the harmonic triangular lattice of science §3 under OU force noise (k = zeta = 1,
 tau = 25). The baseline integrates ``du/dt = -k L u + y`` with a sparse graph Laplacian L and
 an OU field y, at dt = 0.05 (stability needs dt < 2 / (9 k) and accuracy ~10x less); the
 engine advances each mode exactly, so one engine step of the output interval (dt = 1 here)

@@ -14,7 +14,7 @@ seeds, says how large the error is.
 Per run (N = 32 x 32 = 1024 from the lattice, tau = 25, Euler, threads = 1): burn-in t_b, then
 frames every 10 time units for t_s; Psi_6 (mean over frames), <u^2> (from the lattice sites,
 centre of mass removed), MSD at lag 100 and F_s(k = pi) at lag 10 (at lag 100 the liquid's F_s
-is at its noise floor ~ 1/sqrt(N)), over the sampled frames (SPEC §4).
+is at its noise floor ~ 1/sqrt(N)), over the sampled frames (science §4).
 
     nice -n 10 python benchmarks/scene_dt.py [--quick]
 

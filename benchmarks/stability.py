@@ -371,7 +371,7 @@ def figure(data: dict, path: Path) -> None:
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_ylim(1e-5, 1e5)
-    ax.set_xlabel("f (SPEC convention)")
+    ax.set_xlabel("f (science §1 convention)")
     ax.set_ylabel(r"$|\langle u^2\rangle / \langle u^2\rangle_{lin} - 1|$ (paired)")
     ax.set_title("disk crystal: where linear response stops (dotted: 1 %)", fontsize=9)
     ax.legend(fontsize=7)

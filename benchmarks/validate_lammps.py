@@ -1,6 +1,6 @@
 """Cross-validation of ABP against LAMMPS: the same scene in both engines.
 
-The ABP scene of SPEC §1 (f = 0.05, tau = 25, phi = 1, dt = 0.01; N = 4096 by default) is run
+The ABP scene of science §1 (f = 0.05, tau = 25, phi = 1, dt = 0.01; N = 4096 by default) is run
 by openactive (fused route) and by LAMMPS (``benchmarks/lammps_abp.py``: ``brownian/sphere`` +
 ``propel/self`` + ``harmonic/cut``) from the same lattice, for an ensemble of seeds; each seed
 starts both engines from the same angles. Both follow the same protocol from t = 0, so every

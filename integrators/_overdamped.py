@@ -1,4 +1,4 @@
-"""Shared program builder of the overdamped active integrators (SPEC §1).
+"""Shared program builder of the overdamped active integrators (science §1).
 
 Every integrator here steps
 

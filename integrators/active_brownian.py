@@ -1,9 +1,9 @@
-"""Overdamped active Brownian particles (particle-wise activity), SPEC §1 "ABP".
+"""Overdamped active Brownian particles (particle-wise activity), science §1 "ABP".
 
     zeta dr_mu/dt = -dU/dr_mu + f u(theta_mu),    dtheta_mu/dt = sqrt(2 D_r) eta_mu
 
 with D_r = 1/(2 tau) by default (so <dtheta^2> = dt/tau). Reference: P. Romanczuk et al.,
-Eur. Phys. J. Spec. Top. 202, 1 (2012); the 2024 pair-wise study that SPEC.md restates.
+Eur. Phys. J. Spec. Top. 202, 1 (2012); the 2024 pair-wise study that docs/science.md describes.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The overdamped active schemes of ``_overdamped.py`` as Numba kernels (the ``numba`` route).
 
-Same equations (SPEC §1), same schemes, no OpenMM:
+Same equations (science §1), same schemes, no OpenMM:
 
     zeta dr_mu/dt = G_mu = F_mu + lambda_mu,        dtheta_mu/dt = sqrt(2 D_r) eta_mu
 

@@ -1,10 +1,10 @@
-"""Overdamped pair-wise active Brownian particles (action–reaction activity), SPEC §1 "pABP".
+"""Overdamped pair-wise active Brownian particles (action–reaction activity), science §1 "pABP".
 
     zeta dr_mu/dt = -dU/dr_mu + f sum_{nu != mu} (u(theta_mu) - u(theta_nu)) beta(r_mu_nu),
     dtheta_mu/dt = sqrt(2 D_r) eta_mu,    beta(r) = (1 - r/D') Theta(D' - r)
 
 The active forces of every pair cancel, so the centre of mass does not move.
-Reference: the 2024 pair-wise active-force study restated in SPEC.md.
+Reference: the 2024 pair-wise active-force study described in docs/science.md.
 
 Two force routes (``route``):
 * ``"fused"`` (CPU, Reference; exact in float64): the System's group 0 is a ``PythonForce``

@@ -7,7 +7,7 @@ Sites and numbering: site ``i = row * n_x + col`` sits at
 ``r_i^0 = ((col + (row % 2)/2 + 1/4) a, (row + 1/2) a sqrt(3)/2)``, ``0 <= col < n_x``,
 ``0 <= row < n_y`` (n_y even, so the staggered rows are periodic), in the box
 ``Lx = n_x a``, ``Ly = n_y a sqrt(3)/2``. Bond vectors
-``e_alpha = a (cos((alpha-1) pi/3), sin((alpha-1) pi/3))`` (SPEC §3).
+``e_alpha = a (cos((alpha-1) pi/3), sin((alpha-1) pi/3))`` (science §3).
 
 Two lengths, under distinct names:
 
@@ -61,14 +61,14 @@ __all__ = [
 def lattice_spacing(phi: float, D: float) -> float:
     """Lattice spacing a [length] of disks of diameter D [length] at packing fraction ``phi``.
 
-    From phi = pi (D/2)^2 / (a^2 sqrt(3)/2) (SPEC §1).
+    From phi = pi (D/2)^2 / (a^2 sqrt(3)/2) (science §1).
     """
     return float(np.sqrt(np.pi * (D / 2.0) ** 2 / phi * 2.0 / np.sqrt(3.0)))
 
 
 def spacing_from_area(area: float) -> float:
     """Lattice spacing a [length] of the triangular lattice whose area per site is ``area``
-    [length^2]: ``a^2 sqrt(3)/2 = area`` (e.g. hexagonal cells of area A0, SPEC §2)."""
+    [length^2]: ``a^2 sqrt(3)/2 = area`` (e.g. hexagonal cells of area A0, science §2)."""
     return float(np.sqrt(2.0 / np.sqrt(3.0) * area))
 
 
@@ -241,7 +241,7 @@ def mode_phases(n_x: int, n_y: int, half: bool = False) -> tuple[np.ndarray, np.
 
 
 def lattice_laplacian_symbol(theta1: np.ndarray, theta2: np.ndarray) -> np.ndarray:
-    """``Q^2 = 2 sum_alpha (1 - cos(q . e_alpha))`` (SPEC §3) from the bond phases
+    """``Q^2 = 2 sum_alpha (1 - cos(q . e_alpha))`` (science §3) from the bond phases
     ``theta1 = q . e_1``, ``theta2 = q . e_2`` (:func:`mode_phases`); dimensionless, in [0, 9].
     """
     return 2.0 * ((1.0 - np.cos(theta1)) + (1.0 - np.cos(theta2)) + (1.0 - np.cos(theta2 - theta1)))

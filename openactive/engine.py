@@ -61,7 +61,7 @@ class Engine(Protocol):
         :class:`~openactive.SimulationError` naming the model."""
 
     def reference(self) -> np.ndarray:
-        """``(N, 2)`` reference sites r_i^0 [length] (SPEC §4)."""
+        """``(N, 2)`` reference sites r_i^0 [length] (science §4)."""
 
     def forces(self) -> dict[str, np.ndarray]:
         """``{"interaction": -dU/dr, "active": lambda}`` at the current state

@@ -126,7 +126,7 @@ def dt_key(default: float, why: str) -> Parameter:
 
 
 #: Rotational diffusion of the angle models (disks, SPVM): unset = :func:`units.default_D_r`.
-D_R_KEY = key("D_r", "real", None, "rotational diffusion [1/time]; unset = 1/(2 tau) (SPEC §1); "
+D_R_KEY = key("D_r", "real", None, "rotational diffusion [1/time]; unset = 1/(2 tau) (science §1); "
               "the study's vertex engine used 1/tau", low=0.0)
 INTEGRATOR_KEY = key("integrator", "choice", "euler", "`euler` (Euler–Maruyama) or `heun` "
                      "(stochastic Heun, second order in the drift)", choices=INTEGRATORS)
@@ -136,8 +136,8 @@ INTEGRATOR_KEY = key("integrator", "choice", "euler", "`euler` (Euler–Maruyama
 COMMON: tuple[Parameter, ...] = (
     key("f", "real", 0.05, "active-force amplitude [energy/length] (jtVM: tension amplitude)",
         low=0.0),
-    key("force_prefactor", "real", 1.0, "multiplies f (1 = SPEC's formula; 0.5 = the study's "
-        "pABP engine, whose f = 0.1 is our 0.05)", low=0.0, low_open=True),
+    key("force_prefactor", "real", 1.0, "multiplies f (1 = the formula of science §1; 0.5 = the "
+        "study's pABP engine, whose f = 0.1 is our 0.05)", low=0.0, low_open=True),
     key("k", "real", 1.0, "stiffness [energy/length^2]", low=0.0, low_open=True),
     key("zeta", "real", 1.0, "friction [energy time/length^2]", low=0.0, low_open=True),
     key("steps", "int", None, "run length in steps (give steps or duration; neither = 1000)",

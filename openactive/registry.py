@@ -91,14 +91,14 @@ class ModelFamily:
 
     def small_q_exponent(self, scene: Mapping[str, Any]) -> int | None:
         """The exponent of S(q) ~ q^x as q -> 0 that the linear theory predicts for the
-        solid (SPEC §3): 2 for pair-wise (stress) forcing, hyperuniform; 0 for particle-wise
+        solid (science §3): 2 for pair-wise (stress) forcing, hyperuniform; 0 for particle-wise
         (force) forcing, S(0) > 0; None where the family does not say."""
         return None
 
     def length_scale(self, scene: Mapping[str, Any], box: tuple[float, float],
                      n_x: int) -> float:
         """The model's unit of length for the analysis [length]: F_s is measured at
-        k = 2 pi / length_scale (SPEC §4)."""
+        k = 2 pi / length_scale (science §4)."""
         return float(box[0]) / max(int(n_x), 1)
 
 

@@ -7,10 +7,10 @@ ranges and units): a key of another model, an unknown key, or a bad value is a
 :class:`~openactive.SceneError` naming the key, before any work starts. Assigning a key after
 construction is validated the same way.
 
-Conventions (SPEC §1): ``force_prefactor`` multiplies f in the active force (1 = SPEC's formula;
-the study's pABP engine used 1/2, so its "f = 0.1" is ``f = 0.1, force_prefactor = 0.5``);
-``D_r`` is the rotational diffusion coefficient (unset = 1/(2 tau), SPEC's formula; the study's
-vertex engine used 1/tau). Both are written to the run metadata.
+Conventions (science §1): ``force_prefactor`` multiplies f in the active force (1 = the
+formula; the study's pABP engine used 1/2, so its "f = 0.1" is ``f = 0.1, force_prefactor =
+0.5``); ``D_r`` is the rotational diffusion coefficient (unset = 1/(2 tau); the study's vertex
+engine used 1/tau). Both are written to the run metadata.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Linear stability and time-step error of the explicit integrators (Euler–Maruyama, Heun).
 
 Every model steps ``zeta dr/dt = -dU/dr + lambda`` explicitly. Linearised about its initial
-lattice (disks, SPEC §1) or tiling (vertex models, §2), each Fourier mode q obeys
+lattice (disks, science §1) or tiling (vertex models, §2), each Fourier mode q obeys
 ``zeta du_q/dt = -D(q) u_q + lambda_q`` with ``D(q)`` the Hessian (dynamical matrix, pre-stress
 included, from :mod:`openactive.theory`). With ``x = dt d / zeta`` for an eigenvalue d of D(q),
 one step multiplies the mode by the amplification factor

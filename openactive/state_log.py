@@ -2,7 +2,7 @@
 HOOMD's ``Table`` for openactive, written to ``DIR/state.csv`` and (with ``gsd`` in
 ``formats``) into each GSD frame's ``log/openactive/`` chunks, where OVITO and freud show them.
 
-Columns: ``step``, ``time`` [time], ``energy`` U [energy], ``Psi_6`` and ``Psi_q0`` (SPEC §4;
+Columns: ``step``, ``time`` [time], ``energy`` U [energy], ``Psi_6`` and ``Psi_q0`` (science §4;
 q0 the first Bragg vector of the reference lattice, ``(0, 4 pi / (sqrt(3) a))`` with
 a = Lx / n_x), ``u2`` <u^2> from the reference sites, centre-of-mass drift removed
 [length^2], ``t1_count`` (tissues: the T1 transitions so far; empty otherwise) and

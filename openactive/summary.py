@@ -3,12 +3,12 @@
 :func:`run_summary` reads a run directory and measures, over the steady window (the second half
 of the frames, at most ``max_frames`` of them):
 
-- Psi_6 and Psi_q0 (SPEC §4), q0 the Bragg peak of the averaged S(q);
+- Psi_6 and Psi_q0 (science §4), q0 the Bragg peak of the averaged S(q);
 - <u^2>, the mean square displacement from the reference lattice (centre-of-mass drift removed);
 - the small-q slope of S(q): a least-squares line through ``log S`` against ``log q`` over the
   ``n_shells`` smallest non-empty shells of the radial average (shell width ``dq``), with the
   standard error of the slope from the residuals. Pair-wise (pABP, jtVM) forcing predicts
-  S ~ q^2 (hyperuniform), particle-wise (ABP, SPVM) S(0) > 0 (slope 0), SPEC §3.
+  S ~ q^2 (hyperuniform), particle-wise (ABP, SPVM) S(0) > 0 (slope 0), science §3.
 
 It writes ``DIR/snapshot.png`` (arg psi_6, arg psi_q0, z_i; tissues as polygons with the
 edges new since the previous frame, the T1 sites, in red) and ``DIR/structure_factor.png``
@@ -46,7 +46,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         max_frames: most frames of the steady window to average; default the one
             ``analyze`` uses (``pipeline.frames.STATIC_FRAMES``), so both report the same Psi_6.
         n_shells: shells of the small-q fit, default 10.
-        dq: shell width of the radial average [1/length], default 0.01 (SPEC §4).
+        dq: shell width of the radial average [1/length], default 0.01 (science §4).
         figures: write ``snapshot.png`` and ``structure_factor.png``, default True.
 
     Returns:

@@ -1,4 +1,4 @@
-"""Topology of a polygonal tiling as the frames store it (vertex models, SPEC §2): the cells'
+"""Topology of a polygonal tiling as the frames store it (vertex models, science §2): the cells'
 vertex lists ``(N, MAX_SIDES)``, anticlockwise, padded with -1. Ground floor: the GSD writer,
 the closing summary and the analysis pipeline read the same edges from here."""
 

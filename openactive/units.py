@@ -1,4 +1,4 @@
-"""Reduced units, documented once (SPEC §1, §2).
+"""Reduced units, documented once (science §1, §2).
 
 Disk models: D/2 = 1 [length], k (D/2)^2 = 1 [energy], zeta/k = 1 [time].
 Vertex models: sqrt(A0) = 1 [length], k A0 = 1 [energy], zeta/k = 1 [time].
@@ -24,7 +24,7 @@ def strip(quantity: object) -> np.ndarray:
 
 #: Disk diameter D [length] (D/2 = 1).
 DISK_DIAMETER = 2.0
-#: pABP's activity range D'/D (SPEC §1).
+#: pABP's activity range D'/D (science §1).
 DPRIME_RATIO = 1.5
 #: Persistence time tau of the disk models and of the harmonic lattice [time].
 TAU_DISKS = 25.0
@@ -37,5 +37,5 @@ SHAPE_INDEX = 3.72
 
 def default_D_r(tau: float) -> float:
     """Rotational diffusion of ``dtheta/dt = sqrt(1/tau) eta``: ``D_r = 1/(2 tau)`` [1/time]
-    (SPEC §1, so ``<u(t).u(0)> = exp(-t/(2 tau))``); the study's vertex engine used 1/tau."""
+    (science §1, so ``<u(t).u(0)> = exp(-t/(2 tau))``); the study's vertex engine used 1/tau."""
     return 1.0 / (2.0 * tau)

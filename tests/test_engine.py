@@ -118,7 +118,7 @@ def test_interaction_force_is_minus_the_energy_gradient(model: str) -> None:
 
 
 def test_pair_wise_active_forces_sum_to_zero_and_particle_wise_do_not() -> None:
-    """pABP and the lattice's link stresses are action-reaction: their total is 0 (SPEC §1);
+    """pABP and the lattice's link stresses are action-reaction: their total is 0 (science §1);
     ABP and lattice force noise are not."""
     totals = {}
     for name, keys in [("pabp", SCENES["pabp"]), ("abp", SCENES["abp"]),

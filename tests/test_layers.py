@@ -179,3 +179,27 @@ def test_the_architecture_page_names_only_files_that_exist() -> None:
                      if not any(f == n.rstrip("/") or f.endswith("/" + n.rstrip("/"))
                                 for f in files))
     assert not missing, f"docs/architecture.md names files that do not exist: {missing}"
+
+
+def test_every_science_reference_names_a_section_of_docs_science() -> None:
+    """Code, docs, figures and metadata cite "science §n": docs/science.md has a section n for
+    every one, and nothing cites the team's outside document by section."""
+    import re
+    import subprocess
+
+    headings = set(re.findall(r"^## (\d+)\. ", (ROOT / "docs" / "science.md").read_text(),
+                              flags=re.M))
+    listed = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True)
+    if listed.returncode != 0:
+        pytest.skip("not a git checkout")
+    cited, outside = set(), []
+    for name in listed.stdout.split():
+        if Path(name).suffix not in (".py", ".md", ".toml", ".sh"):
+            continue
+        text = (ROOT / name).read_text()
+        cited |= {(name, n) for n in re.findall(r"science §(\d+)", text)}
+        outside += [name for _ in re.findall(r"SPEC §\d", text)]
+    missing = sorted({f"{name}: §{n}" for name, n in cited if n not in headings})
+    assert cited and not missing, f"science § references to no section: {missing[:10]}"
+    assert not outside, f"files citing SPEC sections: {sorted(set(outside))[:10]}"
+    assert headings == {"1", "2", "3", "4", "5"}

@@ -79,7 +79,7 @@ def test_stability_bound_of_a_scene_is_the_family_stiffness_bound() -> None:
 
 def test_length_scale_sets_the_k_of_F_s() -> None:
     """F_s is measured at 2 pi / D for disks, 2 pi / sqrt(A0) for tissues, 2 pi / a for the
-    lattice (SPEC §4)."""
+    lattice (science §4)."""
     box = (12.0, 10.0)
     assert registry.family("pabp").length_scale({"D": 3.0}, box, 6) == 3.0
     assert registry.family("abp").length_scale({}, box, 6) == 2.0

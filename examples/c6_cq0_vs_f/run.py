@@ -1,4 +1,4 @@
-"""SPEC §5 "C_6(r), C_q0(r) vs f": bond-orientational and translational correlations of ABP
+"""science §5 "C_6(r), C_q0(r) vs f": bond-orientational and translational correlations of ABP
 and pABP through melting, at the largest N of the preset.
 
     python examples/c6_cq0_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]

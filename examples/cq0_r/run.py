@@ -1,4 +1,4 @@
-"""SPEC §5 "C_q0(r)": translational correlations of the <u^2>-vs-N runs at their largest N:
+"""science §5 "C_q0(r)": translational correlations of the <u^2>-vs-N runs at their largest N:
 a constant exp(-|q0|^2 <u^2>_inf / 2) for pair-wise activity (pABP, jtVM; true long-range
 order), a power law r^(-eta), eta = |q0|^2 C^f / 2, for particle-wise activity (ABP, SPVM);
 the constants come from the fits of <u^2>(N) (``examples/u2_vs_N``), not from C_q0.

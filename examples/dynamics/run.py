@@ -1,5 +1,5 @@
-"""SPEC §5 "dynamics": where ABP and pABP melt, seen in their dynamics: F_s(k, t) and MSD(t)
-(SPEC §4, k = 2 pi / D along x, centre of mass removed, every origin of the steady window).
+"""science §5 "dynamics": where ABP and pABP melt, seen in their dynamics: F_s(k, t) and MSD(t)
+(science §4, k = 2 pi / D along x, centre of mass removed, every origin of the steady window).
 
     python examples/dynamics/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
@@ -7,7 +7,7 @@ Per model and f: the relaxation time tau_alpha (F_s first below 1/e, linear inte
 log t; none if F_s stays above it over the window: arrested; where F_s is below 1/e at the
 first lag, tau_alpha is none and ``tau_alpha_below`` gives that lag, its upper bound), the
 long-time MSD slope (a power law over lags from LATE_PERSISTENCE persistence times 2 tau (the
-orientation correlation time, SPEC §1) to the window's end, range recorded), Psi_6, the
+orientation correlation time, science §1) to the window's end, range recorded), Psi_6, the
 fraction of particles that changed site and <u^2> from the nearest site
 (:func:`openactive.study.order_point`); per model the dynamical melting interval (largest
 arrested f, smallest relaxing f).

@@ -1,6 +1,6 @@
 """Melting located from both sides, as the study located its transitions: pABP and ABP at each
 f from the perfect lattice and from a disordered start (random positions, relaxed: a liquid),
-judged by whether the two starts meet (SPEC §5 "order vs f", "psi_6(t)").
+judged by whether the two starts meet (science §5 "order vs f", "psi_6(t)").
 
     python examples/melting/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 

@@ -1,10 +1,10 @@
-"""SPEC §5 "MSD vs f": the mean-square displacement of the order-vs-f runs (jtVM N = 108,
+"""science §5 "MSD vs f": the mean-square displacement of the order-vs-f runs (jtVM N = 108,
 pABP), arrested (a plateau at 2 <u^2>) in the solid, diffusive (slope 1) in the liquid.
 
     python examples/msd_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
 It runs (or reuses: same sweep files, same default output directory) the runs of
-``examples/order_vs_f`` and reads their ``dynamics`` measurement. Per f: MSD(t) (SPEC §4,
+``examples/order_vs_f`` and reads their ``dynamics`` measurement. Per f: MSD(t) (science §4,
 centre of mass removed, every origin of the steady window), its long-time slope (a power law
 fitted over the last ``LATE`` of the lags, range recorded) and, for solids, MSD(t_max) / (2
 <u^2>), which tends to 1 when the particles only rattle about their sites.

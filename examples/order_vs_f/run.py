@@ -1,4 +1,4 @@
-"""SPEC §5 "order vs f": Psi_6 and Psi_q0 of jtVM (N = 108) and pABP against f, dropping
+"""science §5 "order vs f": Psi_6 and Psi_q0 of jtVM (N = 108) and pABP against f, dropping
 together at melting.
 
     python examples/order_vs_f/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]

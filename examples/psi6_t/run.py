@@ -1,4 +1,4 @@
-"""SPEC §5 "psi_6(t)": |<psi_6>|(t) of pABP at the study's f = 0.11 and 0.112 from the
+"""science §5 "psi_6(t)": |<psi_6>|(t) of pABP at the study's f = 0.11 and 0.112 from the
 perfect lattice: is a steady state reached?
 
     python examples/psi6_t/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]

@@ -43,7 +43,7 @@ the runs and their analyses, one core each, summed over the parts used) and from
 
 - ``presets``: per scene and part, the preset of its committed summary.
 
-f is in the study's convention (pABP: the applied force is f / 2, SPEC §1).
+f is in the study's convention (pABP: the applied force is f / 2, science §1).
 """
 
 from __future__ import annotations

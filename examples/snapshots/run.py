@@ -1,4 +1,4 @@
-"""SPEC §5 "snapshots": pABP at the study's f = 0.1 (solid), 0.112 (coexistence) and 0.15
+"""science §5 "snapshots": pABP at the study's f = 0.1 (solid), 0.112 (coexistence) and 0.15
 (liquid), coloured by arg psi_6, arg psi_q0, the coordination z_i and how far each disk has
 moved from its own lattice site (in spacings, to its nearest site).
 

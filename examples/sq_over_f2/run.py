@@ -1,9 +1,9 @@
-"""SPEC §5 "S(q)/f^2": S(0) > 0 for particle-wise ABP, S ~ q^2 (hyperuniform) for pair-wise
+"""science §5 "S(q)/f^2": S(0) > 0 for particle-wise ABP, S ~ q^2 (hyperuniform) for pair-wise
 pABP, in its solid and in its liquid.
 
     python examples/sq_over_f2/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
-Per run: the radial S(q) (its ``structure`` measurement, shells dq = 0.01, SPEC §4), divided by
+Per run: the radial S(q) (its ``structure`` measurement, shells dq = 0.01, science §4), divided by
 the applied f^2 (f times force_prefactor, so that both models share one scale), and its
 small-q exponent: :func:`openactive.analysis.small_q_slope` over the N_SHELLS smallest shells
 (fit range and slope error from the residuals recorded), with Psi_6 saying solid or liquid.

@@ -1,6 +1,6 @@
-r"""Beyond the study: does pABP's S(q) go as q^2 at the smallest q (SPEC), or as q^4 like the linear
-theory below q ~ 1/xi? Runs the pABP solid (tau = 25) on n x n disks for a few seeds, long
-enough for the slowest mode to relax many times, and compares the measured S(q) shell by shell
+r"""Beyond the study: does pABP's S(q) go as q^2 at the smallest q (science §3), or as q^4 like
+the linear theory below q ~ 1/xi? Runs the pABP solid (tau = 25) on n x n disks for a few seeds,
+long enough for the slowest mode to relax many times, and compares the measured S(q) shell by shell
 with the fit-free linear response (``theory.DiskLinearResponse``, no fitted constant) on the
 same modes. One case per call, (N, f); every case's JSON goes into the figure. Runs go to
 ``runs/examples/small_q_exponent/N{N}_f{f}/`` (``-o``); ``--analyze-only`` re-reads them.
@@ -13,7 +13,7 @@ same modes. One case per call, (N, f); every case's JSON goes into the figure. R
         --duration 48000 --burn-in 16000 --blocks 4
     python examples/sq_over_f2/small_q_exponent.py --figure-only
 
-f is in the study's convention (applied f = 0.5 f, SPEC §1). Writes
+f is in the study's convention (applied f = 0.5 f, science §1). Writes
 ``small_q_exponent.json`` (N = 4096, f = 0.1) or ``small_q_exponent_N{N}_f{f}.json``, then
 ``small_q_exponent_cases.json`` (one row per case, and the excess over the linear response
 compared between values of f at equal N) and ``small_q_exponent.png`` from every case's JSON.

@@ -40,7 +40,7 @@ HERE = Path(__file__).resolve().parent
 
 MODELS = ("jtvm", "spvm")
 TAU = 5.0
-D_R_STUDY = 1.0 / TAU  # the study's vertex engine (SPEC §1): SPVM angles diffuse with 1/tau
+D_R_STUDY = 1.0 / TAU  # the study's vertex engine (science §1): SPVM angles diffuse with 1/tau
 PRESETS = {
     # 128 x 128 cells, the study's f; 18000 time units per run (a 2000 burn-in), frames every
     # 25 time units, seeds 1 and 2 (as many as the budget allows: the analysis uses those run),
@@ -378,7 +378,7 @@ def main(argv: list[str] | None = None) -> dict:
     results = {m: analyze_model(m, p, out) for m in models}
     summary = {"preset": args.preset, "analysis_wall_s": time.perf_counter() - t0,
                "dq": DQ, "q_max": p["q_max"], "fit_shells": p["shells"],
-               "convention": "study: jtVM tensions as SPEC; SPVM D_r = 1/tau",
+               "convention": "study: jtVM tensions as science §2; SPVM D_r = 1/tau",
                "models": results}
     if args.f_scan:
         summary["f_scan"] = f_scan(out, models)

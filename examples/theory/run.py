@@ -1,4 +1,4 @@
-"""SPEC §5 "theory": <u^2>(N) of the harmonic triangular lattice (SPEC §3) under stress noise
+"""science §5 "theory": <u^2>(N) of the harmonic triangular lattice (science §3) under stress noise
 (pair-wise), force noise (particle-wise) and FDT white noise, with and without pair friction:
 the exact lattice sums of :func:`openactive.theory.lattice_u2` against exact stationary samples
 of :class:`openactive.lattice.LatticeEngine`.
@@ -145,7 +145,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     ax.set_title(r"spectra, $N = 10^4$")
     ax.legend(fontsize=8)
     fig.suptitle(
-        r"Harmonic triangular lattice (SPEC §3), $k = \zeta = a = 1$, $\tau = 25$: "
+        r"Harmonic triangular lattice (science §3), $k = \zeta = a = 1$, $\tau = 25$: "
         "pair-wise noise keeps $\\langle u^2\\rangle$ finite, particle-wise noise makes it grow "
         f"as log N ({study.preset_label(summary)})",
         fontsize=10,

@@ -1,5 +1,5 @@
 r"""How far the <u^2>-vs-N paper runs of the disks are from steady state, from the fit-free
-linear response, with no simulation (accuracy of SPEC §5 "<u^2> vs N").
+linear response, with no simulation (accuracy of science §5 "<u^2> vs N").
 
 Every run starts on the lattice (u = 0) with random orientations, and the analysis averages
 <u^2> over the frames of the steady window (the second half of the run,

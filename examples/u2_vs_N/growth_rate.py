@@ -1,6 +1,6 @@
 r"""What ABP's fitted C^f and eta are at the study's sizes, against the asymptotic law, from the
-fit-free linear response with no simulation (SPEC §3: <u^2> ~ C^f log sqrt(N), C_q0(r) ~
-r^(-eta), eta = |q0|^2 C^f / 2; accuracy of SPEC §5 "<u^2> vs N" and "C_q0(r)").
+fit-free linear response with no simulation (science §3: <u^2> ~ C^f log sqrt(N), C_q0(r) ~
+r^(-eta), eta = |q0|^2 C^f / 2; accuracy of science §5 "<u^2> vs N" and "C_q0(r)").
 
 The log law holds only beyond the crossover length xi_par: below it the growth of <u^2> per
 log sqrt(N) is smaller. This script gives, for ABP at the paper parameters (f = 0.05, tau = 25,

@@ -1,4 +1,4 @@
-"""SPEC §5 "<u^2> vs N": pair-wise activity (pABP, jtVM) keeps <u^2> finite as N grows,
+"""science §5 "<u^2> vs N": pair-wise activity (pABP, jtVM) keeps <u^2> finite as N grows,
 particle-wise activity (ABP, SPVM) makes it grow as C^f log sqrt(N).
 
     python examples/u2_vs_N/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]

@@ -1,4 +1,4 @@
-"""Analysis library: every measurement of SPEC §4 on frames, NumPy arrays in and out.
+"""Analysis library: every measurement of science §4 on frames, NumPy arrays in and out.
 
 Structure: :func:`structure_factor`, :func:`radial_average`, :func:`first_peak`.
 Displacements: :func:`displacements`, :func:`nearest_site_displacements`,

@@ -1,5 +1,5 @@
 """Private FFT back ends of the analysis layer: pyfftw for grid transforms, finufft for the
-exact non-uniform transform of S(q) (SPEC §4).
+exact non-uniform transform of S(q) (science §4).
 
 Why these libraries: FFTW (through pyfftw) is the fastest portable grid FFT and plans once per
 shape; finufft is the reference non-uniform FFT (Barnett, Magland, af Klinteberg, SIAM J. Sci.

@@ -1,4 +1,4 @@
-"""Spatial correlation functions C_x(r) of local order parameters (SPEC §4).
+"""Spatial correlation functions C_x(r) of local order parameters (science §4).
 
     C_x(r) = < sum_{i != j} psi_x,i psi_x,j* delta(r - r_ij) / sum_{i != j} delta(r - r_ij) >,
 
@@ -25,7 +25,7 @@ def correlation(
     r_max: float,
     dr: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """C(r) of (complex) per-particle ``values`` (SPEC §4).
+    """C(r) of (complex) per-particle ``values`` (science §4).
 
     Args:
         positions: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` [length]; frames are averaged
@@ -147,7 +147,7 @@ def pair_sums(
 
 
 class Correlation(Compute):
-    """C_x(r) of SPEC §4 accumulated over frames (:func:`correlation` frame by frame).
+    """C_x(r) of science §4 accumulated over frames (:func:`correlation` frame by frame).
 
     The result is the mean of the per-frame C(r) over every accumulated frame; a bin in which
     some frame has no pair (its ratio undefined) is NaN, so every value averages the same

@@ -1,4 +1,4 @@
-"""Topological defects of a 2D packing from its Voronoi coordination z_i (SPEC §4): the
+"""Topological defects of a 2D packing from its Voronoi coordination z_i (science §4): the
 disclination charge q_i = 6 - z_i, the clusters of neighbouring defects, and what each is, as
 KTHNY melting reads them (Nelson and Halperin, Phys. Rev. B 19, 2457 (1979)): a neutral pair
 (a 5 beside a 7) is a dislocation, two of them together (a neutral quartet) a bound dislocation

@@ -1,4 +1,4 @@
-"""Dynamics: mean-square displacement and self-intermediate scattering function (SPEC §4).
+"""Dynamics: mean-square displacement and self-intermediate scattering function (science §4).
 
     MSD(t)    = (1/N) sum_i < |[r_i(t) - rbar(t)] - [r_i(0) - rbar(0)]|^2 >,
     F_s(k, t) = < |(1/N) sum_i exp(i k . ([r_i(t) - rbar(t)] - [r_i(0) - rbar(0)]))| >,
@@ -36,7 +36,7 @@ def log_lags(n_frames: int, n_lags: int = 40) -> np.ndarray:
 def msd(
     trajectory: np.ndarray, lags: np.ndarray | None = None, n_lags: int = 40
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Mean-square displacement with the centre of mass removed (SPEC §4).
+    """Mean-square displacement with the centre of mass removed (science §4).
 
     Args:
         trajectory: ``(T, N, 2) numpy.ndarray`` unwrapped positions [length], frames equally
@@ -66,11 +66,11 @@ def self_intermediate_scattering(
     lags: np.ndarray | None = None,
     n_lags: int = 40,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Self-intermediate scattering function F_s(k, t), centre of mass removed (SPEC §4).
+    """Self-intermediate scattering function F_s(k, t), centre of mass removed (science §4).
 
     Args:
         trajectory: ``(T, N, 2) numpy.ndarray`` unwrapped positions [length].
-        k: wavevector ``(2,)`` [1/length], or its magnitude (taken along x); SPEC §4 uses
+        k: wavevector ``(2,)`` [1/length], or its magnitude (taken along x); science §4 uses
             ``k = 2 pi (1/D, 0)``, i.e. ``(pi, 0)`` for D = 2.
         lags: lags in frames; default :func:`log_lags` ``(T, n_lags)``.
         n_lags: number of log-spaced lags when ``lags`` is None, default 40.

@@ -1,4 +1,4 @@
-"""Fits of the finite-size scaling of <u^2>(N) (SPEC §3, §4).
+"""Fits of the finite-size scaling of <u^2>(N) (science §3, §4).
 
 Pair-wise (stress) noise gives <u^2> -> constant as N -> infinity; particle-wise (force) noise
 gives <u^2> ~ C^f log sqrt(N) (log(L / a) with L / a ~ sqrt(N)), hence the power-law decay
@@ -19,7 +19,7 @@ class U2Fit:
     Attributes:
         constant: best constant ``<u^2> = c`` [length^2].
         constant_residual: weighted sum of squared residuals of the constant fit [length^4].
-        C: best ``<u^2> = C log sqrt(N)`` (one parameter, as in SPEC §4) [length^2].
+        C: best ``<u^2> = C log sqrt(N)`` (one parameter, as in science §4) [length^2].
         log_residual: weighted sum of squared residuals of that fit [length^4].
         slope: slope of the two-parameter fit ``<u^2> = b + slope log sqrt(N)`` [length^2].
         intercept: its intercept b [length^2].
@@ -52,7 +52,7 @@ def u2_fit(
     q0: np.ndarray | float | None = None,
     sigma: np.ndarray | None = None,
 ) -> U2Fit:
-    """Fit <u^2>(N) to a constant and to ``C log sqrt(N)`` (SPEC §4), least squares.
+    """Fit <u^2>(N) to a constant and to ``C log sqrt(N)`` (science §4), least squares.
 
     Args:
         N: ``(K,)`` system sizes (numbers of particles or cells), > 1.

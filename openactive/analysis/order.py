@@ -1,4 +1,4 @@
-"""Bond-orientational and translational order (SPEC §4).
+"""Bond-orientational and translational order (science §4).
 
     psi_6,i  = (1/z_i) sum_{j in N_i} exp(6 i theta_ij),   N_i = Voronoi neighbours (periodic),
     psi_q0,i = exp(i q0 . (r_i - r_0)),
@@ -84,7 +84,7 @@ def _bonds(positions, box, min_edge: float, k: int, keep_bonds: bool):
 def hexatic(
     positions: np.ndarray, box: tuple[float, float], *, k: int = 6, min_edge: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Local bond-orientational order psi_k,i and coordination z_i (SPEC §4).
+    """Local bond-orientational order psi_k,i and coordination z_i (science §4).
 
     Args:
         positions: ``(N, 2) numpy.ndarray`` [length].
@@ -112,7 +112,7 @@ def hexatic(
 def translational(
     positions: np.ndarray, q0: np.ndarray, r0: int | np.ndarray | None = None
 ) -> np.ndarray:
-    """Local translational order ``psi_q0,i = exp(i q0 . (r_i - r_0))`` (SPEC §4).
+    """Local translational order ``psi_q0,i = exp(i q0 . (r_i - r_0))`` (science §4).
 
     Args:
         positions: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` [length]; wrapping does not
@@ -137,7 +137,7 @@ def translational(
 
 
 def global_order(psi: np.ndarray) -> float:
-    """``Psi = < |(1/N) sum_i psi_i| >`` (SPEC §4); frames of a ``(T, N)`` input are averaged."""
+    """``Psi = < |(1/N) sum_i psi_i| >`` (science §4); frames of a ``(T, N)`` input are averaged."""
     psi = np.asarray(psi)
     if psi.ndim not in (1, 2) or psi.shape[-1] == 0:
         raise ValueError(f"psi must have shape (N,) or (T, N), got {psi.shape}")
@@ -147,7 +147,7 @@ def global_order(psi: np.ndarray) -> float:
 def order_timeseries(
     trajectory: np.ndarray | Iterable[np.ndarray], box: tuple[float, float]
 ) -> np.ndarray:
-    """``|(1/N) sum_i psi_6,i|`` of every frame, to judge the steady state (SPEC §4).
+    """``|(1/N) sum_i psi_6,i|`` of every frame, to judge the steady state (science §4).
 
     Args:
         trajectory: ``(T, N, 2)`` positions [length] (or any iterable of ``(N, 2)`` frames).

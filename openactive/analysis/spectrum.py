@@ -1,4 +1,4 @@
-"""Displacements from the lattice and their Fourier spectrum <|u_q|^2> (SPEC §3, §4).
+"""Displacements from the lattice and their Fourier spectrum <|u_q|^2> (science §3, §4).
 
     u_i = r_i - r_i^0 - (centre-of-mass drift),     u_q = sum_i exp(-i q . r_i^0) u_i.
 
@@ -27,7 +27,7 @@ from openactive.crystal import (
 def displacements(
     positions: np.ndarray, reference: np.ndarray, box: tuple[float, float] | None = None
 ) -> np.ndarray:
-    """Displacements from the reference sites with the centre-of-mass drift removed (SPEC §4).
+    """Displacements from the reference sites with the centre-of-mass drift removed (science §4).
 
     Args:
         positions: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` unwrapped positions [length].
@@ -52,7 +52,7 @@ def displacements(
 
 
 def mean_u2(displacements: np.ndarray) -> float:
-    """<u^2> = mean over sites (and frames) of |u_i|^2 [length^2] (SPEC §3)."""
+    """<u^2> = mean over sites (and frames) of |u_i|^2 [length^2] (science §3)."""
     u = np.asarray(displacements, dtype=np.float64)
     return float(np.mean(np.sum(u * u, axis=-1)))
 
@@ -122,7 +122,7 @@ def displacement_spectrum(
     n_y: int,
     box: tuple[float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """<|u_q|^2> over the lattice's wavevectors (SPEC §3, §4).
+    """<|u_q|^2> over the lattice's wavevectors (science §3, §4).
 
     Args:
         displacements: ``(N, 2)`` or ``(T, N, 2) numpy.ndarray`` u_i [length] in the site order
@@ -165,7 +165,7 @@ def _spacing(n_x: int, n_y: int, box: tuple[float, float] | None) -> float:
 
 
 class DisplacementSpectrum(Compute):
-    """<|u_q|^2> and <u^2> of SPEC §3-4 accumulated over frames.
+    """<|u_q|^2> and <u^2> of science §3-4 accumulated over frames.
 
     ``u_i = r_i - r_i^0 - (centre-of-mass drift)`` (:func:`displacements`),
     ``u_q = sum_i exp(-i q . r_i^0) u_i`` on the N modes of the lattice

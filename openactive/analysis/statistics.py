@@ -1,4 +1,4 @@
-"""Errors of correlated time series, the steady-state test and fits with covariance (SPEC §4).
+"""Errors of correlated time series, the steady-state test and fits with covariance (science §4).
 
 Series: :func:`autocorrelation`, :func:`integrated_autocorrelation_time` (Sokal's window),
 :func:`block_error` (blocks several tau_int long), :func:`mean_error` (independent samples:

@@ -1,5 +1,5 @@
 """Static structure factor S(q) on the box's reciprocal grid, its radial average and the Bragg
-peak q0 (SPEC §4).
+peak q0 (science §4).
 
     S(q) = (1/N) < |sum_j exp(-i q . r_j)|^2 >,   q = 2 pi (m / Lx, n / Ly),
 
@@ -75,7 +75,7 @@ def structure_factor(
     *,
     eps: float = 1e-12,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """S(q) on every wavevector of the box grid with ``0 < |q| <= q_max`` (SPEC §4).
+    """S(q) on every wavevector of the box grid with ``0 < |q| <= q_max`` (science §4).
 
     Args:
         positions: ``(N, 2)`` positions, or ``(T, N, 2)`` frames to average over [length];
@@ -113,7 +113,7 @@ def structure_factor(
 def radial_average(
     q: np.ndarray, values: np.ndarray, dq: float = 0.01, *, counts: bool = False
 ) -> tuple[np.ndarray, np.ndarray] | tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Average of ``values`` over shells ``| |q| - q_c | < dq / 2``, ``q_c = k dq`` (SPEC §4).
+    """Average of ``values`` over shells ``| |q| - q_c | < dq / 2``, ``q_c = k dq`` (science §4).
 
     Args:
         q: ``(M, 2)`` wavevectors or ``(M,)`` magnitudes [1/length].
@@ -148,7 +148,7 @@ def radial_average(
 
 
 def first_peak(q: np.ndarray, S: np.ndarray) -> np.ndarray:
-    """The wavevector q0 of the maximum of S(q) in its first (smallest-|q|) peak (SPEC §4).
+    """The wavevector q0 of the maximum of S(q) in its first (smallest-|q|) peak (science §4).
 
     A perfect lattice has S = N on every reciprocal-lattice vector, so "the maximum" is taken in
     the innermost shell that reaches half the global maximum: candidates are the q with
@@ -202,7 +202,7 @@ def _positions(positions: np.ndarray) -> np.ndarray:
 
 
 class StaticStructureFactor(Compute):
-    """S(q) of SPEC §4 accumulated over frames, with its radial average and Bragg peak q0.
+    """S(q) of science §4 accumulated over frames, with its radial average and Bragg peak q0.
 
     ``S(q) = (1/N) < |sum_j exp(-i q . r_j)|^2 >`` on every box-grid wavevector with
     ``0 < |q| <= q_max`` (:func:`structure_factor`, exact to ``eps``), averaged over the frames
@@ -210,7 +210,7 @@ class StaticStructureFactor(Compute):
 
     Args:
         q_max: largest |q| [1/length], > 0.
-        dq: shell width of :attr:`S_radial` [1/length], default 0.01 (SPEC §4).
+        dq: shell width of :attr:`S_radial` [1/length], default 0.01 (science §4).
         eps: tolerance of the non-uniform FFT, default 1e-12.
 
     Example:
@@ -279,7 +279,7 @@ class StaticStructureFactor(Compute):
 
     @property
     def S_radial(self) -> np.ndarray:
-        """S averaged over the shells ``| |q| - k dq | < dq/2`` (SPEC §4)."""
+        """S averaged over the shells ``| |q| - k dq | < dq/2`` (science §4)."""
         return radial_average(self.q, self.S_q, self._dq)[1]
 
     @property

@@ -1,4 +1,4 @@
-"""Correlation functions C_6(r), C_q0(r) (SPEC §4) on log-log axes, averaged onto log-spaced
+"""Correlation functions C_6(r), C_q0(r) (science §4) on log-log axes, averaged onto log-spaced
 bins so that a power law reads as a line and the far bins do not crowd it."""
 
 from __future__ import annotations

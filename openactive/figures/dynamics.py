@@ -1,4 +1,4 @@
-"""MSD(t), F_s(k, t) and the psi_6(t) time series (SPEC §4)."""
+"""MSD(t), F_s(k, t) and the psi_6(t) time series (science §4)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Snapshots of one frame coloured by arg psi_6, arg psi_q0 (cyclic colour map), by the
-coordination z_i (SPEC §4) or by how far a particle's nearest lattice site is from its own:
+coordination z_i (science §4) or by how far a particle's nearest lattice site is from its own:
 disks for particle models, each cell's polygon for tissues (give ``tissue=(vertices,
 cells)``, and T1 sites as ``t1_edges``). Figures take arrays and never compute physics."""
 

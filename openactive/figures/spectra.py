@@ -1,5 +1,5 @@
 """Spectra on log-log axes: S(q) with q^2 and q^0 guides, and <|u_q|^2> with its radial
-average and q^0, q^-2 guides through it (SPEC §3, §4)."""
+average and q^0, q^-2 guides through it (science §3, §4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A sweep's figures: order parameters vs f and <u^2> vs N (SPEC §5), from the seed means
+"""A sweep's figures: order parameters vs f and <u^2> vs N (science §5), from the seed means
 that :func:`openactive.sweep.results.series` prepares (nothing is computed here)."""
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def plot_order_vs_f(curves: list[dict], path: str | os.PathLike, title: str = ""
 def plot_u2_vs_n(curves: list[dict], path: str | os.PathLike, title: str = "",
                  length: str = "length") -> Path:
     """<u^2> (mean over seeds, standard-error bars) against N on a logarithmic N axis: a
-    constant for pair-wise activity, C^f log sqrt(N) for particle-wise (SPEC §3).
+    constant for pair-wise activity, C^f log sqrt(N) for particle-wise (science §3).
 
     Args:
         curves: ``[{"label", "x": N values, "u2", "u2_err"}]``.

@@ -1,4 +1,4 @@
-"""The exact harmonic-lattice model of SPEC §3 (``model = "lattice"``): the engine and the exact
+"""The exact harmonic-lattice model of science §3 (``model = "lattice"``): the engine and the exact
 one-step transitions of a mode that it applies."""
 
 from openactive.lattice.engine import LatticeEngine

@@ -1,6 +1,6 @@
-"""Exact simulation of the harmonic triangular lattice of SPEC §3, mode by mode in Fourier space.
+"""Exact simulation of the harmonic triangular lattice of science §3, mode by mode in Fourier space.
 
-Equation of motion (SPEC §3)::
+Equation of motion (science §3)::
 
     zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i
 
@@ -64,9 +64,9 @@ def _check_float(name: str, value, *, positive: bool) -> float:
 
 
 class LatticeEngine:
-    """The harmonic triangular lattice of SPEC §3, simulated exactly in Fourier space.
+    """The harmonic triangular lattice of science §3, simulated exactly in Fourier space.
 
-    ``zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i`` (SPEC §3; noise conventions in
+    ``zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i`` (science §3; noise conventions in
     :mod:`openactive.theory.lattice`, whose :func:`~openactive.theory.lattice_spectrum` is the
     stationary spectrum this engine samples). Positions ``r0 + u`` are unwrapped; the q = 0
     mode (centre of mass) is simulated too: it random-walks under force noise and under T1,
@@ -389,7 +389,7 @@ class LatticeEngine:
         """The conventions of this run, for the metadata (plain JSON-able dict)."""
         return {
             "model": "lattice",
-            "equation": "zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i (SPEC §3)",
+            "equation": "zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i (science §3)",
             "noise": self._noise,
             "noise_normalisation": {
                 "stress": "link OU stresses, <sigma.sigma> = sigma^2 a^-2 exp(-|t|/tau) per link",

@@ -1,6 +1,6 @@
-"""Exact one-step transitions of the linear SDEs of one lattice mode (SPEC §3), for any step h.
+"""Exact one-step transitions of the linear SDEs of one lattice mode (science §3), for any step h.
 
-Every Fourier mode of the harmonic lattice obeys ``du/dt = -Gamma u + y`` (SPEC §3; see
+Every Fourier mode of the harmonic lattice obeys ``du/dt = -Gamma u + y`` (science §3; see
 :mod:`openactive.lattice.engine`), driven either by an OU process ``y`` of rate ``nu``
 (stress and force noise) or by white noise (fdt). Both are linear Gaussian processes, so one
 step of any length h is a Gaussian transition with a closed-form mean and covariance:

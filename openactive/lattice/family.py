@@ -1,4 +1,4 @@
-"""The harmonic lattice's family (SPEC §3): its scene keys and engine; integrated exactly, so it
+"""The harmonic lattice's family (science §3): its scene keys and engine; integrated exactly, so it
 has no time-step bound. The registry is :mod:`openactive.registry`."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ KEYS = (
     key("noise", "choice", "stress", "`stress` (link stresses), `force` (site forces) or "
         "`fdt` (white noise at T1, T2)", choices=NOISES),
     key("sigma", "real", 1.0, "link-stress amplitude [energy/length] (stress noise)", low=0.0),
-    key("gamma", "real", 0.0, "pair friction (SPEC §3)", low=0.0),
+    key("gamma", "real", 0.0, "pair friction (science §3)", low=0.0),
     key("T1", "real", 0.0, "particle white-noise temperature kB T1 [energy] (fdt)", low=0.0),
     key("T2", "real", 0.0, "link white-noise temperature kB T2 [energy] (fdt)", low=0.0),
 )

@@ -1,4 +1,4 @@
-"""Numba kernels of the disk models' float64 force pass (SPEC §1), private: the repulsion
+"""Numba kernels of the disk models' float64 force pass (science §1), private: the repulsion
 ``U = sum_{mu<nu} c k (D - r)^2 Theta(D - r)`` and the active forces
 ``lambda_mu = f_self u(theta_mu) + f_pair sum_nu (u_mu - u_nu) beta(r_mu_nu)``, summed over
 Verlet rows (:mod:`openactive.particles._neighbours`). Behind

@@ -1,4 +1,4 @@
-"""The disk models' family (SPEC §1): ``pabp`` (pair-wise active forces) and ``abp``
+"""The disk models' family (science §1): ``pabp`` (pair-wise active forces) and ``abp``
 (self-propelled disks) on a triangular crystal. Their scene keys and defaults, their routes
 and engine classes, the crystal's stability bound and linear response, their throughput and
 their length scale. The registry is :mod:`openactive.registry`; nothing here imports an engine.
@@ -49,7 +49,7 @@ _KEYS = (
         low=-(10**9), high=10**9),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
-              "pair-activity weight beta (SPEC §1)", low=0.0, high=10.0, low_open=True)
+              "pair-activity weight beta (science §1)", low=0.0, high=10.0, low_open=True)
 
 
 def choose_route(scene: Any) -> str:

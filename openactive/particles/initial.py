@@ -1,4 +1,4 @@
-"""Initial states of the disk models (SPEC §1), shared by every route: the perfect triangular
+"""Initial states of the disk models (science §1), shared by every route: the perfect triangular
 lattice (whose sites and numbering live in :mod:`openactive.crystal`), the disordered start
 (random positions, then relaxed) or a frame read from a file, and uniform angles."""
 

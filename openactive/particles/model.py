@@ -1,4 +1,4 @@
-"""The disk models' parameters (SPEC §1) and their routes, independent of any engine.
+"""The disk models' parameters (science §1) and their routes, independent of any engine.
 
 Data flow: ``Scene`` -> :func:`disk_model` -> :class:`DiskModel` -> the engine of its route
 (:func:`~openactive.particles.family.choose_route`): ``numba``
@@ -25,7 +25,7 @@ class DiskModel:
         n: number of disks.
         box: (Lx, Ly) [length].
         D: diameter [length]. Dprime: range D' of beta [length]. k: stiffness [energy/length^2].
-        pair_energy: per-pair energy prefactor c in c k (D - r)^2 (1/2 = SPEC default).
+        pair_energy: per-pair energy prefactor c in c k (D - r)^2 (1/2 = the default, science §1).
         f: active force amplitude *as applied* (prefactor already multiplied in) [energy/length].
         zeta: friction. D_r: rotational diffusion [1/time].
         dt: step [time]. scheme: ``"euler"`` | ``"heun"``. route: ``"numba"``, ``"fused"`` or

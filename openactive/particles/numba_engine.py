@@ -1,4 +1,5 @@
-"""NumbaDiskEngine: the disk models (SPEC §1) stepped by Numba kernels alone (``route = "numba"``).
+"""NumbaDiskEngine: the disk models (science §1) stepped by Numba kernels alone
+(``route = "numba"``).
 
 OpenMM's CPU platform runs a ``CustomIntegrator`` on its serial reference code, ~80 ns per disk
 per step before any force (``benchmarks/RESULTS.md``, the particles profile): more than the

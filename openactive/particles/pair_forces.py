@@ -1,4 +1,4 @@
-"""The disk models' exact float64 force pass (SPEC §1): repulsion and active force of every
+"""The disk models' exact float64 force pass (science §1): repulsion and active force of every
 disk in one Numba pass over a Verlet list. No OpenMM: the numba route and the relaxation of the
 disordered start use it directly, and the fused route wraps it in OpenMM's ``PythonForce``
 (:mod:`openactive.particles.openmm.forces`).

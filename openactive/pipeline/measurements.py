@@ -1,4 +1,4 @@
-"""One function per measurement of SPEC §4 on a loaded run (``pipeline.run.RunData``).
+"""One function per measurement of science §4 on a loaded run (``pipeline.run.RunData``).
 
 Each takes the run (and its options), computes with :mod:`openactive.analysis`, writes its
 ``.npz`` and figure into ``run.out`` (appending to ``run.files``), and returns its summary
@@ -260,7 +260,7 @@ def _tissue(run, t: int) -> tuple[tuple | None, np.ndarray | None]:
 
 
 def default_k(traj) -> float:
-    """|k| of F_s, 2 pi / the model family's length scale (SPEC §4): 2 pi / D for disks,
+    """|k| of F_s, 2 pi / the model family's length scale (science §4): 2 pi / D for disks,
     2 pi / sqrt(A0) for tissues, 2 pi / a for the harmonic lattice and for a trajectory of no
     known model (a = Lx / n_x)."""
     try:

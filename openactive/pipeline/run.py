@@ -103,10 +103,10 @@ def analyze_run(
         progress: show tqdm progress bars over frames (on stderr).
         q_max: largest |q| of S(q) [1/length]; default :func:`default_q_max` of the run's
             reference lattice (1.25 times its first Bragg peak).
-        dq: shell width of the radial averages [1/length], default 0.01 (SPEC §4).
+        dq: shell width of the radial averages [1/length], default 0.01 (science §4).
         dr: bin width of C(r) [length], default a tenth of the mean distance sqrt(Lx Ly / N).
         r_max: range of C(r) [length], default min(Lx, Ly) / 2.
-        k: |k| of F_s(k, t) along x [1/length]; default 2 pi / D (SPEC §4) with D = 2 for the
+        k: |k| of F_s(k, t) along x [1/length]; default 2 pi / D (science §4) with D = 2 for the
             particle models (or the scene's ``D``), 2 pi (sqrt(A0) = 1) for vertex models, and
             2 pi / a (a the lattice spacing) otherwise.
         steady_fraction: the steady window starts at this fraction of the frames, default 0.5.

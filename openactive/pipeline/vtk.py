@@ -5,7 +5,7 @@ number of sides (meshio writes them).
 Each cell is drawn once, unwrapped from its first vertex's folded position (every edge the
 minimum-image vector, as :meth:`openactive.vertex.mesh.Mesh.polygon` does), so a cell on a box
 edge pokes out of the box instead of being cut. psi_6 is the cells' local hexatic order over
-their centroids' Voronoi neighbours (SPEC §4), z the number of sides. Time is the run's
+their centroids' Voronoi neighbours (science §4), z the number of sides. Time is the run's
 simulated time [time]; lengths are in sqrt(A0).
 """
 

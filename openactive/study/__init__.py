@@ -1,4 +1,4 @@
-"""Reproducing the study's scenes (SPEC §5): presets, parts, paper measurements, the scene
+"""Reproducing the study's scenes (science §5): presets, parts, paper measurements, the scene
 scripts' command line, JSON and figures. Each ``examples/<scene>/run.py`` is a short script
 over this package: it declares its parts, its ``analyze`` and its ``draw``.
 

@@ -1,4 +1,4 @@
-"""The command lines of the scene scripts (SPEC §5): :func:`main` for ``examples/<scene>/run.py``
+"""The command lines of the scene scripts (science §5): :func:`main` for ``examples/<scene>/run.py``
 (``--preset``, ``--paper``, ``-o``, ``--scheduler``, ``--analyze-only``, ``--publish``) and
 :func:`results_arguments` for the theory-only scripts that write one JSON and one figure.
 """
@@ -27,7 +27,7 @@ def main(scene: SceneDef, argv: Sequence[str] | None = None) -> dict:
     """
     parser = argparse.ArgumentParser(
         prog=f"python examples/{scene.name}/run.py",
-        description=f"Run and analyze the scene {scene.name!r} (SPEC §5); see its README.")
+        description=f"Run and analyze the scene {scene.name!r} (science §5); see its README.")
     parser.add_argument("--preset", choices=[*PRESETS, "smoke"], default="small",
                         help="small: 2 cores, 1-3 minutes; paper: the study's sizes (a "
                              "cluster); smoke: shorter than small (the test suite)")

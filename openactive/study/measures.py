@@ -1,4 +1,4 @@
-"""The statistics of the scene summaries (SPEC §4), in the format the summaries record.
+"""The statistics of the scene summaries (science §4), in the format the summaries record.
 
 Each wraps :mod:`openactive.analysis.statistics` with the study's choices: block errors of
 :data:`N_BLOCKS` equal blocks (:func:`block_mean`), the plateau test of the steady window's

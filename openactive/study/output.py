@@ -1,4 +1,4 @@
-"""Where the study's scenes live and how their results are written (SPEC §5).
+"""Where the study's scenes live and how their results are written (science §5).
 
 The scenes are the directories of ``examples/`` in a source checkout (:data:`EXAMPLES`), the
 committed summaries ``examples/results/runs/<scene>.json`` (:data:`RESULTS_RUNS`). Results are

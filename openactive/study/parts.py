@@ -1,4 +1,4 @@
-"""The parts of a scene (SPEC §5): one sweep file each, run with :class:`openactive.Sweep`.
+"""The parts of a scene (science §5): one sweep file each, run with :class:`openactive.Sweep`.
 
 A part ``<part>`` of a scene is the sweep file ``<part>_<preset>.toml`` in a scene's
 directory (:func:`sweep_file`); the ``smoke`` preset is ``<part>_small.toml`` with the tables
@@ -122,7 +122,7 @@ class Part:
         conv = meta.get("conventions", {})
         convention = {k: conv[k] for k in ("force_prefactor", "D_r", "D_r_convention", "tau")
                       if conv.get(k) is not None}
-        convention["f"] = ("the study's (applied force = force_prefactor * f, SPEC §1)"
+        convention["f"] = ("the study's (applied force = force_prefactor * f, science §1)"
                            if conv.get("force_prefactor", 1.0) != 1.0
                            else "as in SPEC and the study (force_prefactor = 1)")
         return {

@@ -1,4 +1,4 @@
-"""The paper's measurements of one grid point (SPEC §4), from what its runs wrote.
+"""The paper's measurements of one grid point (science §4), from what its runs wrote.
 
 :func:`order_point`: Psi_6, Psi_q0, <u^2> over the seeds of a point with errors and plateau
 tests; :func:`displacement_series`: <u^2>(t) from the sites and from the nearest site, and the
@@ -31,7 +31,7 @@ def _scene(run_or_scene: Any) -> Mapping[str, Any]:
 
 def applied_f(run_or_scene: Any) -> float:
     """The applied force amplitude force_prefactor * f of a run, a Scene or a scene mapping
-    (SPEC §1)."""
+    (science §1)."""
     scene = _scene(run_or_scene)
     return float(scene["f"]) * float(scene.get("force_prefactor", 1.0))
 
@@ -53,7 +53,7 @@ def in_linear_range(run_or_scene: Any) -> bool:
 
 
 def displacement_series(run: Any) -> dict[str, np.ndarray]:
-    """Per frame of the steady window: ``"u2"``, <u^2> from the lattice sites (SPEC §4,
+    """Per frame of the steady window: ``"u2"``, <u^2> from the lattice sites (science §4,
     centre-of-mass drift removed) [length^2]; ``"u2_nearest_site"``, <u^2> from each
     particle's nearest site, and ``"hopped_fraction"``, the fraction of particles nearer
     another site than their own (:func:`openactive.analysis.site_change_series`: the elastic
@@ -76,7 +76,7 @@ def correlation_tail(runs: Sequence[Any], fraction: float = 0.5) -> dict[str, An
 
     Each pair counts once (a ratio of pair sums over the range, not a mean of the bins), so
     the bins between the lattice shells, which hold few pairs, do not weigh as much as the
-    shells: the tail is the pair average SPEC §4 defines. The range is that of the whole bins
+    shells: the tail is the pair average science §4 defines. The range is that of the whole bins
     in it, ``[ceil(fraction r_max / dr) dr, n_bins dr]``. Error: the standard error of the
     per-frame values (frames of the steady windows, taken as independent).
 

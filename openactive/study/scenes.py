@@ -1,4 +1,4 @@
-"""A scene (SPEC §5): its declaration (:class:`SceneDef`), the preset of each of its parts,
+"""A scene (science §5): its declaration (:class:`SceneDef`), the preset of each of its parts,
 and :func:`run_scene`, which runs the parts, analyzes and draws them and writes the summary.
 """
 

@@ -1,4 +1,4 @@
-"""A tissue's displacement spectrum mode by mode (SPEC §4), measured and predicted.
+"""A tissue's displacement spectrum mode by mode (science §4), measured and predicted.
 
 Measured (:func:`block_spectra`): per block of a run's window, S(q) of the cell centroids and
 the longitudinal and transverse parts of ``<|u_q|^2>/N`` in shells of |q| (S alone, of any
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-#: Shell width of the radial averages [1/length] (SPEC §4).
+#: Shell width of the radial averages [1/length] (science §4).
 DQ = 0.01
 
 

@@ -1,4 +1,4 @@
-"""<u^2> against N (SPEC §5 "<u^2> vs N"): per size the order point and the fit-free linear
+"""<u^2> against N (science §5 "<u^2> vs N"): per size the order point and the fit-free linear
 response, and the laws of <u^2>(N) fitted with the measured errors.
 
 :func:`u2_law`: the constant <u^2>_inf, the one-parameter log law C^f log sqrt(N) and the
@@ -41,7 +41,7 @@ def u2_law(N: Sequence[float], u2: Sequence[float], err: Sequence[float], q0_sq:
     x = np.log(np.sqrt(N))
     dof = max(N.size - 1, 1)
     # the affine law b + C log sqrt(N): C is the growth rate whatever the size-independent
-    # offset (short-wavelength modes, SPEC §3's "C^f log(L/a)" holds up to a constant)
+    # offset (short-wavelength modes, science §3's "C^f log(L/a)" holds up to a constant)
     design = np.column_stack([np.ones_like(x), x])
     # the weighted covariance (from the errors alone) needs 2 sizes; chi^2/dof needs 3
     cov = np.linalg.inv(design.T @ (w[:, None] * design)) if N.size >= 2 else np.full((2, 2),

@@ -1,4 +1,4 @@
-"""Linear theory of SPEC §3: continuum formulas (``continuum``), the exact harmonic lattice
+"""Linear theory of science §3: continuum formulas (``continuum``), the exact harmonic lattice
 (``lattice``), and the fit-free linear response (``linear_response``, its machinery) of the
 disk crystal (``disk_response``) and of the vertex tiling (``vertex_response``).
 

@@ -1,6 +1,6 @@
-"""Continuum linear theory of an active elastic solid (SPEC §3, first half).
+"""Continuum linear theory of an active elastic solid (science §3, first half).
 
-Equation of motion (SPEC §3)::
+Equation of motion (science §3)::
 
     zeta du/dt = -D_el u + div sigma_act,     D_el(q) u = q^2 [(B + mu) u_par + mu u_perp],
 
@@ -15,7 +15,7 @@ Noise (the convention of this module; dot products sum over the two Cartesian co
 
 The noise is isotropic, so half of it drives each polarisation (u_par, u_perp), and every
 "spectrum" below is the coefficient ``S(q)`` in ``<u(q) . u*(q')> = S(q) (2 pi)^2 delta(q - q')``
-(the SPEC writes ``(2 pi a)^2 delta(0)`` for ``a^2 (2 pi)^2 delta(0)``). Real-space variances are
+(science §3 writes ``(2 pi a)^2 delta(0)`` for ``a^2 (2 pi)^2 delta(0)``). Real-space variances are
 ``<u^2> = int d^2q / (2 pi)^2 S(q)`` between ``|q| = 2 pi / L`` and ``2 pi / a``.
 
 Units: lengths [length], ``tau`` [time], ``zeta`` [friction/area], ``B`` and ``mu``
@@ -51,7 +51,7 @@ def _check_material(tau: float, zeta: float, B: float, mu: float, a: float) -> N
 
 
 def correlation_lengths(tau: float, zeta: float, B: float, mu: float) -> tuple[float, float]:
-    """Active correlation lengths ``(xi_par, xi_perp)`` [length] (SPEC §3).
+    """Active correlation lengths ``(xi_par, xi_perp)`` [length] (science §3).
 
     ``xi_par = sqrt((B + mu) tau / zeta)``, ``xi_perp = sqrt(mu tau / zeta)``: the distance over
     which an elastic mode relaxes within one noise correlation time.
@@ -71,7 +71,7 @@ def _polarisation_sum(q2: np.ndarray, tau: float, zeta: float, B: float, mu: flo
 def spectrum_stress(
     q: np.ndarray | float, sigma: float, tau: float, zeta: float, B: float, mu: float, a: float
 ) -> np.ndarray:
-    """Displacement spectrum under OU stress noise (SPEC §3, the ``<|u(q)|^2>`` formula).
+    """Displacement spectrum under OU stress noise (science §3, the ``<|u(q)|^2>`` formula).
 
     ``S(q) = sigma^2 tau^2 a^2 / (2 zeta^2) [xi_par^-2/(1 + q^2 xi_par^2)
     + xi_perp^-2/(1 + q^2 xi_perp^2)]`` [length^4]: finite as q -> 0.
@@ -96,7 +96,7 @@ def spectrum_stress(
 def spectrum_force(
     q: np.ndarray | float, f: float, tau: float, zeta: float, B: float, mu: float, a: float
 ) -> np.ndarray:
-    """Displacement spectrum under OU force noise (SPEC §3: the stress result times 1/q^2).
+    """Displacement spectrum under OU force noise (science §3: the stress result times 1/q^2).
 
     ``S(q) = f^2 tau^2 a^2 / (2 zeta^2 q^2) [xi_par^-2/(1 + q^2 xi_par^2) + (perp)]``
     [length^4]; ``inf`` at q = 0.
@@ -110,7 +110,7 @@ def spectrum_force(
 def u2_from_spectrum(spectrum, q_min: float, q_max: float) -> float:
     """``<u^2> = int_{q_min}^{q_max} q dq / (2 pi) S(q)`` by adaptive quadrature [length^2].
 
-    The numerical reference for the closed forms (SPEC §3: "finite-L versions as integrals
+    The numerical reference for the closed forms (science §3: "finite-L versions as integrals
     between 2 pi / L and 2 pi / a"); ``spectrum`` is a callable of |q|.
     """
     from scipy.integrate import quad
@@ -142,7 +142,7 @@ def u2_from_spectrum(spectrum, q_min: float, q_max: float) -> float:
 def u2_stress(
     L: float, sigma: float, tau: float, zeta: float, B: float, mu: float, a: float
 ) -> float:
-    """Finite-size ``<u^2>(L)`` under stress noise, closed form [length^2] (SPEC §3).
+    """Finite-size ``<u^2>(L)`` under stress noise, closed form [length^2] (science §3).
 
     ``int_{2 pi/L}^{2 pi/a} q dq/(2 pi) S_sigma(q) = sigma^2 tau^2 a^2 / (8 pi zeta^2)
     sum_xi xi^-4 log[(1 + (2 pi xi/a)^2) / (1 + (2 pi xi/L)^2)]``,
@@ -159,7 +159,7 @@ def u2_stress(
 
 
 def u2_inf_stress(sigma: float, tau: float, zeta: float, B: float, mu: float, a: float) -> float:
-    """``<u^2>_inf^sigma``, the L -> inf displacement variance under stress noise (SPEC §3).
+    """``<u^2>_inf^sigma``, the L -> inf displacement variance under stress noise (science §3).
 
     ``sigma^2 tau^2 a^2 / (8 pi zeta^2) sum_{xi in {xi_par, xi_perp}}
     xi^-4 log(1 + (2 pi)^2 xi^2/a^2)`` [length^2]. Finite: true long-range translational order.
@@ -180,7 +180,7 @@ def u2_inf_stress(sigma: float, tau: float, zeta: float, B: float, mu: float, a:
 
 
 def c_force(f: float, tau: float, zeta: float, B: float, mu: float, a: float) -> float:
-    """``C^f``, the coefficient of ``log(L/a)`` in ``<u^2>(L)`` under force noise (SPEC §3).
+    """``C^f``, the coefficient of ``log(L/a)`` in ``<u^2>(L)`` under force noise (science §3).
 
     ``C^f = f^2 tau^2 a^2 / (4 pi zeta^2) (xi_par^-2 + xi_perp^-2)
     = f^2 tau a^2 / (4 pi zeta) (1/(B + mu) + 1/mu)`` [length^2]: quasi-long-range order.
@@ -191,7 +191,7 @@ def c_force(f: float, tau: float, zeta: float, B: float, mu: float, a: float) ->
 
 
 def u2_force(L: float, f: float, tau: float, zeta: float, B: float, mu: float, a: float) -> float:
-    """Finite-size ``<u^2>(L)`` under force noise, closed form [length^2] (SPEC §3).
+    """Finite-size ``<u^2>(L)`` under force noise, closed form [length^2] (science §3).
 
     ``int_{2 pi/L}^{2 pi/a} q dq/(2 pi) S_f(q) = f^2 tau^2 a^2/(4 pi zeta^2) sum_xi xi^-2
     {log(L/a) - (1/2) log[(1 + (2 pi xi/a)^2) / (1 + (2 pi xi/L)^2)]}``
@@ -222,7 +222,7 @@ def eta_exponent(q0: float | np.ndarray, c_f: float) -> float:
 
 
 def c_q0_long_range(q0: float | np.ndarray, u2_inf: float) -> float:
-    """``lim_{r -> inf} C_q0(r) = exp(-|q0|^2 <u^2>_inf / 2)`` (SPEC §3): stress noise, true
+    """``lim_{r -> inf} C_q0(r) = exp(-|q0|^2 <u^2>_inf / 2)`` (science §3): stress noise, true
     long-range order. Gaussian, isotropic displacements assumed."""
     q0 = np.asarray(q0, dtype=np.float64)
     q0sq = float(np.sum(q0**2)) if q0.ndim else float(q0**2)
@@ -232,13 +232,13 @@ def c_q0_long_range(q0: float | np.ndarray, u2_inf: float) -> float:
 def c_q0_power_law(
     r: np.ndarray | float, q0: float | np.ndarray, c_f: float, a: float
 ) -> np.ndarray:
-    """Large-r ``C_q0(r) ~ (r/a)^-eta`` with ``eta = |q0|^2 C^f / 2`` (SPEC §3): force noise,
+    """Large-r ``C_q0(r) ~ (r/a)^-eta`` with ``eta = |q0|^2 C^f / 2`` (science §3): force noise,
     quasi-long-range order. The prefactor is set to 1 (it is not universal)."""
     return np.power(np.asarray(r, dtype=np.float64) / a, -eta_exponent(q0, c_f))
 
 
 def structure_factor_small_q(q: np.ndarray | float, u_q2: np.ndarray | float, N: int) -> np.ndarray:
-    """Small-q structure factor from the displacement spectrum (SPEC §3).
+    """Small-q structure factor from the displacement spectrum (science §3).
 
     ``S(q) = |q|^2 <|u_q|^2> / (2 N)`` for ``|q| ~ 2 pi / L``, with
     ``u_q = sum_i exp(-i q . r_i^0) u_i`` and the isotropic split

@@ -1,7 +1,8 @@
-"""Fit-free linear response of the ABP / pABP disk crystal (SPEC §1) about its triangular lattice.
+"""Fit-free linear response of the ABP / pABP disk crystal (science §1) about its triangular
+lattice.
 
 The disk model linearised and solved mode by mode with the machinery of
-:mod:`openactive.theory.linear_response` (SPEC §3, last paragraph: no fitted constant)::
+:mod:`openactive.theory.linear_response` (science §3, last paragraph: no fitted constant)::
 
     zeta du_q/dt = -D(q) u_q + lambda_q,     <lambda_q(t) lambda_q(t')^+> = N C(q) e^{-D_r |t-t'|}.
 
@@ -23,7 +24,7 @@ pair force is a discrete Laplacian of the orientation field, not the divergence 
 stress), so at O(f^2) ``<|u_q|^2> ~ q^2 -> 0`` and ``S(q) ~ q^4`` for ``q xi << 1``
 (``xi ~ sqrt(A K / (zeta D_r))``, about 8-14 lattice spacings at tau = 25), crossing over to
 ``S ~ q^2`` for ``1/xi << q << 1/a``. By power counting, the white-stress law ``S ~ q^2`` of
-SPEC §3 at the very smallest q then comes from O(f^4) link stresses such as
+science §3 at the very smallest q then comes from O(f^4) link stresses such as
 ``f beta'(r) (n_mu - n_nu) (e . du)`` (the dependence of beta on the displacements; short-range
 correlated, hence white), which the linear response leaves out. The O(f^2) ``<u^2>`` is
 dominated by q ~ 1/a and is not affected.
@@ -54,7 +55,7 @@ DISK_MODELS = ("pabp", "abp")
 
 def disk_dynamical_matrix(q: np.ndarray, a: float, *, D: float = units.DISK_DIAMETER,
                           k: float = 1.0) -> np.ndarray:
-    """Dynamical matrix of the disk crystal at its triangular lattice (SPEC §1 pair energy).
+    """Dynamical matrix of the disk crystal at its triangular lattice (science §1 pair energy).
 
     ``D(q) = sum_e K(e) (1 - cos(q . e))`` over neighbour vectors ``|e| < D``, with the bond
     Hessian ``K(e) = U''(r) e_hat e_hat^T + (U'(r)/r) (1 - e_hat e_hat^T)``,
@@ -81,7 +82,7 @@ def disk_dynamical_matrix(q: np.ndarray, a: float, *, D: float = units.DISK_DIAM
 
 
 def pabp_kernel(q: np.ndarray, a: float, D_prime: float) -> np.ndarray:
-    """``B(q) = sum_{|e| < D'} beta(|e|) (1 - exp(i q . e))``, ``beta(r) = 1 - r/D'`` (SPEC §1).
+    """``B(q) = sum_{|e| < D'} beta(|e|) (1 - exp(i q . e))``, ``beta(r) = 1 - r/D'`` (science §1).
 
     The linearised pABP force is ``lambda_q = f B(q) n_q``; B is real on a lattice (the sine
     terms of +e and -e cancel) and ``B ~ q^2`` at small q: the noise is a stress.
@@ -96,7 +97,7 @@ def pabp_kernel(q: np.ndarray, a: float, D_prime: float) -> np.ndarray:
 
 
 class DiskLinearResponse(_LinearResponse):
-    """Linear response of the ABP / pABP disk crystal of SPEC §1 at small f, with no fit.
+    """Linear response of the ABP / pABP disk crystal of science §1 at small f, with no fit.
 
     ``zeta du_q/dt = -D(q) u_q + lambda_q`` with :func:`disk_dynamical_matrix` and
     ``lambda_q = c f n_q`` (ABP) or ``c f B(q) n_q`` (pABP, :func:`pabp_kernel`), c = prefactor;
@@ -104,13 +105,13 @@ class DiskLinearResponse(_LinearResponse):
 
     Args:
         n_x, n_y: lattice shape (n_y even), N = n_x n_y particles.
-        f: active force [force], >= 0 (formula convention of SPEC §1).
+        f: active force [force], >= 0 (formula convention of science §1).
         tau: orientation time [time], > 0: ``dtheta = sqrt(1/tau) eta``.
         model: ``"pabp"`` or ``"abp"``.
         phi: packing fraction of the lattice (a = lattice_spacing(phi, D)), default 1.
         prefactor: c, multiplies f in the active force (as ``Scene.force_prefactor``): 1 by
             default, 0.5 for the study's pABP engine.
-        D_r: rotational diffusion rate [1/time]; default 1/(2 tau) (SPEC §1 convention,
+        D_r: rotational diffusion rate [1/time]; default 1/(2 tau) (science §1 convention,
             ``<u(t).u(0)> = exp(-t/(2 tau))``).
         k: pair stiffness [energy/length^2], default 1.
         zeta: friction, default 1.
@@ -174,7 +175,7 @@ class DiskLinearResponse(_LinearResponse):
 
     def u2_at(self, t: float | np.ndarray) -> np.ndarray:
         """``<u^2>(t)`` [length^2] of a crystal started on its lattice sites (u = 0) with its
-        orientations already random (SPEC §1's initial state), at times ``t`` [time] >= 0:
+        orientations already random (science §1's initial state), at times ``t`` [time] >= 0:
         ``(1/N) sum_{q != 0} tr Sigma_q(t)`` with :func:`transient_covariance`. It tends to
         :attr:`u2` as t -> infinity; its slowest modes (rate ~ mu q_min^2 / zeta, q_min =
         2 pi / L) set how long a run of N particles must be before <u^2> is steady."""
@@ -223,7 +224,7 @@ class DiskLinearResponse(_LinearResponse):
 
     def log_slope(self) -> float:
         """ABP only: C of ``<u^2> = C log(L/a) + const`` at large N [length^2],
-        ``C = f^2 / (4 pi zeta D_r) (1/(B + mu) + 1/mu)`` (the SPEC §3 C^f with the disk's own
+        ``C = f^2 / (4 pi zeta D_r) (1/(B + mu) + 1/mu)`` (the science §3 C^f with the disk's own
         moduli and noise correlation time 1/D_r). 0 for pABP."""
         if self.model == "pabp":
             return 0.0

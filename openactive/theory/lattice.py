@@ -1,6 +1,6 @@
-"""The harmonic triangular lattice of SPEC §3: kernel, exact spectra and exact lattice sums.
+"""The harmonic triangular lattice of science §3: kernel, exact spectra and exact lattice sums.
 
-Model (SPEC §3, discrete triangular lattice; sites, numbering, bond vectors and mode grid of
+Model (science §3, discrete triangular lattice; sites, numbering, bond vectors and mode grid of
 :mod:`openactive.crystal`)::
 
     zeta du_i/dt - gamma lap du_i/dt = k lap u_i + lambda_i,
@@ -25,7 +25,7 @@ products sum over the two Cartesian components, so every spectrum below is the t
 * ``"fdt"``: particle white noise at temperature T1 plus link white noise at T2 that matches the
   pair friction gamma, ``<xi_i(t) . xi_j(t')> = 2 kB T1 zeta delta_ij delta(t-t')`` per site and
   ``2 kB T2 gamma delta(t-t')`` per link, summed over the two components. This is the
-  normalisation in which SPEC §3's formula is the *total* ``<|u_q|^2>``; each Cartesian
+  normalisation in which science §3's formula is the *total* ``<|u_q|^2>``; each Cartesian
   component then equilibrates at ``kB T/2`` (pass ``T = 2 T_bath`` for a bath at T_bath in the
   per-component convention). kB = 1: T1 and T2 are energies [energy].
 
@@ -54,7 +54,7 @@ NOISES = ("stress", "force", "fdt")
 
 
 def lattice_kernel(q: np.ndarray, a: float = 1.0) -> np.ndarray:
-    """The lattice Laplacian's symbol ``Q(q)^2 = 2 sum_alpha (1 - cos(q . e_alpha))`` (SPEC §3).
+    """The lattice Laplacian's symbol ``Q(q)^2 = 2 sum_alpha (1 - cos(q . e_alpha))`` (science §3).
 
     Args:
         q: ``(..., 2)`` wavevectors [1/length].
@@ -126,17 +126,17 @@ def lattice_spectrum(
     T1: float = 0.0,
     T2: float = 0.0,
 ) -> np.ndarray:
-    """Stationary ``<|u_q|^2> / N`` of the harmonic triangular lattice (SPEC §3) [length^2].
+    """Stationary ``<|u_q|^2> / N`` of the harmonic triangular lattice (science §3) [length^2].
 
     With ``Q^2 = Q(q)^2`` (:func:`lattice_kernel`) and ``zeta_q = zeta + gamma Q^2``:
 
-    * ``"stress"`` (SPEC §3, generalised to pair friction)::
+    * ``"stress"`` (science §3, generalised to pair friction)::
 
           <|u_q|^2>/N = sigma^2 a^-2 tau / (k (zeta_q + Q^2 k tau)),
 
       finite at q -> 0 (-> sigma^2 tau / (a^2 k zeta)): hyperuniform, long-range order;
     * ``"force"``: ``f^2 tau / (k Q^2 (zeta_q + Q^2 k tau))``, ~ 1/q^2 at small q;
-    * ``"fdt"`` (SPEC §3)::
+    * ``"fdt"`` (science §3)::
 
           <|u_q|^2>/N = kB T1 zeta / (zeta_q Q^2 k) + kB T2 gamma / (zeta_q k),
 
@@ -179,7 +179,7 @@ def _grid_spectrum(n_x: int, n_y: int, a: float, noise: str, params: dict) -> np
 
 
 def lattice_u2(n_x: int, n_y: int, a: float = 1.0, noise: str = "stress", **params) -> float:
-    """Exact ``<u^2>(N)`` of the n_x x n_y lattice by the lattice sum (SPEC §3, §4) [length^2].
+    """Exact ``<u^2>(N)`` of the n_x x n_y lattice by the lattice sum (science §3, §4) [length^2].
 
     ``<u^2> = (1/N) sum_i <|u_i - u_cm|^2> = (1/N^2) sum_{q != 0} <|u_q|^2>``, summed over
     the N modes of :func:`openactive.crystal.lattice_wavevectors`; ``params`` as in

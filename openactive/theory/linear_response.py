@@ -1,6 +1,6 @@
 """Fit-free linear response of a crystal of cells: its exact stationary covariance and observables.
 
-Going beyond the study, which fitted its constants (SPEC §3, last paragraph): linearise each
+Going beyond the study, which fitted its constants (science §3, last paragraph): linearise each
 model about its perfect lattice and solve the resulting linear SDE exactly, mode by mode.
 For a Bravais lattice of cells (one disk, or one hexagon with two vertices) and
 ``u_q^(s) = sum_{mu in s} exp(-i q . r_mu^0) u_mu`` per sublattice s::
@@ -19,12 +19,12 @@ From Sigma: ``<|u_q|^2>/N = tr Sigma``, ``<u^2>(N) = (1/N) sum_{q != 0} tr Sigma
 that N), ``S(q) = q . Sigma q`` at small q (the linearised ``(1/N)<|sum_j e^{-i q.r_j}|^2>``), and
 ``C_q0(r) = exp(-<(q0 . (u_i - u_j))^2>/2)`` (second-order cumulant), all with no fitted constant.
 The linearisation is exact to O(f^2): it holds while ``<u^2>`` is small against the lattice
-spacing squared and the crystal is far from melting (f well below the melting point of SPEC §5).
+spacing squared and the crystal is far from melting (f well below the melting point of science §5).
 
 Here: :func:`stationary_covariance` (the Lyapunov solution above), :func:`neighbour_vectors`
 (the lattice vectors within a range) and the base class of the two models, which turns a
 model's per-mode covariance into these observables. The models are
-:class:`~openactive.theory.disk_response.DiskLinearResponse` (disks, SPEC §1) and
+:class:`~openactive.theory.disk_response.DiskLinearResponse` (disks, science §1) and
 :class:`~openactive.theory.vertex_response.VertexLinearResponse` (the hexagonal tiling, §2).
 """
 
@@ -111,7 +111,7 @@ def transient_covariance(D: np.ndarray, C: np.ndarray, nu: float, t: float,
                          zeta: float = 1.0) -> np.ndarray:
     """Covariance ``<u(t) u(t)^+>`` of ``zeta du/dt = -D u + lambda`` started at u(0) = 0 with
     the noise already stationary, ``<lambda(s) lambda(s')^+> = C exp(-nu |s - s'|)`` (a
-    crystal started on its lattice sites with random orientations, SPEC §1).
+    crystal started on its lattice sites with random orientations, science §1).
 
     In the eigenbasis of :func:`stationary_covariance`, ``Sigma(t) = V [(V^+ C V / zeta^2) o
     W(t)] V^+`` with ``W_kl(t) = int_0^t int_0^t e^{-Gamma_k x - Gamma_l y - nu |x - y|} dx dy``
@@ -248,11 +248,11 @@ class _LinearResponse:
 
     def c_q0(self, q0: np.ndarray | None = None, r_max: float | None = None, *,
              covariance: np.ndarray | None = None, counts: bool = False):
-        """Translational correlation ``C_q0(r)`` (SPEC §4) in the Gaussian approximation.
+        """Translational correlation ``C_q0(r)`` (science §4) in the Gaussian approximation.
 
         ``C_q0(r_ij) = exp(-<(q0 . (u_i - u_j))^2>/2)``,
         ``<(q0 . (u_i - u_j))^2> = (2/N) sum_q q0 . Sigma(q) q0 (1 - cos(q . r_ij))``, averaged
-        over the lattice separations of each distance shell (as the pair average of SPEC §4).
+        over the lattice separations of each distance shell (as the pair average of science §4).
 
         Args:
             q0: ``(2,)`` Bragg vector [1/length]; default :attr:`bragg_vector` (any of the six

@@ -1,4 +1,4 @@
-"""Fit-free linear response of the hexagonal vertex tiling (SPEC §2), jtVM and SPVM.
+"""Fit-free linear response of the hexagonal vertex tiling (science §2), jtVM and SPVM.
 
 The tiling linearised about its regular hexagons and solved mode by mode with the machinery of
 :mod:`openactive.theory.linear_response`. Here: the cell's geometry (:func:`hexagon_vertices`),
@@ -12,7 +12,7 @@ perimeter exceeds P0 = 3.72, so every edge carries the tension k (P - P0) = 0.00
 sqrt(A0): the tiling is rigid but barely (see :class:`VertexLinearResponse`). jtVM: edge
 tensions, OU of variance f^2 and rate 1/tau, ``lambda_mu = sum_edges T l_hat``; SPVM:
 ``lambda_mu = f n_mu`` with ``D_r`` (1/(2 tau) by default; the study's vertex engine uses
-1/tau). The observable is the cell centroid (SPEC §4), linearised exactly.
+1/tau). The observable is the cell centroid (science §4), linearised exactly.
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def hexagon_energy_hessian(
     s0: float = units.SHAPE_INDEX, *, k: float = 1.0, A0: float = 1.0,
     vertices: np.ndarray | None = None
 ) -> np.ndarray:
-    """Hessian of one cell's energy ``k/(2 A0)(A - A0)^2 + k/2 (P - P0)^2`` (SPEC §2), analytic.
+    """Hessian of one cell's energy ``k/(2 A0)(A - A0)^2 + k/2 (P - P0)^2`` (science §2), analytic.
 
     ``H = (k/A0)(grad A grad A^T + (A - A0) hess A) + k (grad P grad P^T + (P - P0) hess P)``,
     ``P0 = s0 sqrt(A0)``; the (P - P0) hess P term is the edge-tension pre-stress.
@@ -105,7 +105,7 @@ def hexagon_energy_hessian(
 
 
 def hexagon_centroid_jacobian(vertices: np.ndarray | None = None, A0: float = 1.0) -> np.ndarray:
-    """Jacobian of the area centroid (SPEC §2) with respect to the vertices, analytic.
+    """Jacobian of the area centroid (science §2) with respect to the vertices, analytic.
 
     ``r_c = S / (6 A)``, ``S = sum_v (r_v + r_{v+1}) c_v``, ``c_v = x_v y_{v+1} - x_{v+1} y_v``:
     ``d r_c = (dS - 6 r_c dA) / (6 A)``.
@@ -144,7 +144,7 @@ _CELL = ((0, 0), (0, 0), (-1, 0), (0, -1), (0, -1), (1, -1))
 
 
 class VertexLinearResponse(_LinearResponse):
-    """Linear response of the hexagonal vertex tiling (SPEC §2), jtVM or SPVM, with no fit.
+    """Linear response of the hexagonal vertex tiling (science §2), jtVM or SPVM, with no fit.
 
     Two vertices (A, B) per cell; ``D(q) = T(q)^+ H_cell T(q)`` (4x4) with the analytic cell
     Hessian (:func:`hexagon_energy_hessian`) and ``T`` the Bloch map from the cell's six
@@ -159,7 +159,7 @@ class VertexLinearResponse(_LinearResponse):
     response is linear only while the active forces are small against it: for jtVM at
     tau = 5, N = 16 cells, a fixed-topology NumPy simulation gives
     ``<u^2>_sim / <u^2>_lin = 0.79, 0.91, 0.98, 0.99`` at f = 4e-4, 2e-4, 1e-4, 5e-5, i.e. a
-    relative correction of about ``-(f / 8e-4)^2`` (tests/theory, validate tier). The SPEC's
+    relative correction of about ``-(f / 8e-4)^2`` (tests/theory, validate tier). Science §2's
     f = 0.02 is deep in the nonlinear regime (T1 transitions occur). The slowest mode (a
     shear wave at q = 2 pi / Lx, n_x = n_y) relaxes over
     ``1/Gamma_min = 4 zeta N / (sqrt(3) (2 pi)^2 mu) ~ N / (17 mu)`` time units (420 at
@@ -173,7 +173,7 @@ class VertexLinearResponse(_LinearResponse):
         tau: correlation time [time], > 0.
         model: ``"jtvm"`` or ``"spvm"``.
         s0: target shape index P0 / sqrt(A0), default 3.72.
-        D_r: SPVM rotational diffusion [1/time]; default 1/(2 tau) (SPEC §1 convention); the
+        D_r: SPVM rotational diffusion [1/time]; default 1/(2 tau) (science §1 convention); the
             study's vertex engine uses 1/tau.
         k: stiffness, default 1; A0: target area, default 1; zeta: vertex friction, default 1.
     """

@@ -1,4 +1,4 @@
-"""Vertex models of tissues (SPEC §2): jtVM (pair-wise junction tensions) and SPVM
+"""Vertex models of tissues (science §2): jtVM (pair-wise junction tensions) and SPVM
 (self-propelled vertices) on a periodic tiling with T1 transitions, on NumPy/Numba."""
 
 from openactive.units import default_D_r

@@ -1,6 +1,6 @@
 """Numba forces of the vertex model (private): area/perimeter elasticity and active forces.
 
-``U = sum_i [kA/2 (A_i - A0)^2 + kP/2 (P_i - P0)^2]`` (kA = k/A0, kP = k, SPEC §2) and its
+``U = sum_i [kA/2 (A_i - A0)^2 + kP/2 (P_i - P0)^2]`` (kA = k/A0, kP = k, science §2) and its
 analytic gradient per vertex; jtVM ``lambda_mu = sum_edges T_mu_nu l_hat_mu_nu``, SPVM
 ``lambda_mu = f u(theta_mu)``. Layout of the arrays: :mod:`openactive.vertex._geometry`.
 """

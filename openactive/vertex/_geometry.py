@@ -58,7 +58,7 @@ def wrap(x, L, iL):
 def cell_geometry(i, pos, cell_verts, cell_nv, Lx, Ly):
     """Area (shoelace), perimeter, raw area centroid and shortest edge of cell ``i``.
 
-    Returns ``(A, P, cx, cy, lmin)``; the centroid is the SPEC §2 formula
+    Returns ``(A, P, cx, cy, lmin)``; the centroid is the science §2 formula
     ``(1/(6A)) sum (r_mu + r_mu+1)(x_mu y_mu+1 - x_mu+1 y_mu)`` in the periodic image of the
     cell's first vertex.
     """

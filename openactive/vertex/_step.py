@@ -191,7 +191,7 @@ def _first_bad(cbad, cfirst):
 def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_verts,
                     tension, theta, noise, n_steps, step0, fpar, ipar, key, area, perim, cent,
                     cent_img, force, force2, counters, status):  # pragma: no cover - numba
-    """Advance the tissue ``n_steps`` steps in place (SPEC §2).
+    """Advance the tissue ``n_steps`` steps in place (science §2).
 
     Each step: geometry of all cells (areas, perimeters, unwrapped centroids, short edges) ->
     T1 transitions if an edge is shorter than the threshold -> forces -> Euler-Maruyama or Heun

@@ -1,4 +1,4 @@
-"""Overdamped vertex dynamics with pair-wise or particle-wise active forces (SPEC §2).
+"""Overdamped vertex dynamics with pair-wise or particle-wise active forces (science §2).
 
     zeta dr_mu/dt = -dU/dr_mu + lambda_mu    (no translational thermal noise)
 
@@ -9,7 +9,7 @@
   ``exp(-|t|/tau)``), advanced exactly:
   ``T <- T exp(-dt/tau) + f sqrt(1 - exp(-2 dt/tau)) N(0, 1)``.
 * **SPVM** (self-propelled vertices, particle-wise): ``lambda_mu = f u(theta_mu)``,
-  ``theta <- theta + sqrt(2 D_r dt) N(0, 1)`` (exact for a Brownian angle). SPEC's formula
+  ``theta <- theta + sqrt(2 D_r dt) N(0, 1)`` (exact for a Brownian angle). Science §1's
   ``dtheta/dt = sqrt(1/tau) eta`` is ``D_r = 1/(2 tau)`` (the default); the study's vertex
   engine used ``D_r = 1/tau``.
 
@@ -23,7 +23,7 @@ Integrators (positions; the active variables are always advanced exactly):
 ``F`` is the total force, from which the mean over vertices is subtracted when
 ``remove_mean_force`` is on (as in the study's run script).
 
-References: the 2024 study restated in SPEC §2 (jtVM and SPVM as used here); fluctuating
+References: the 2024 study restated in science §2 (jtVM and SPVM as used here); fluctuating
 junction tensions: M. Krajnc, S. Dasgupta, P. Ziherl, J. Prost, Phys. Rev. E 98, 022409 (2018);
 self-propelled vertices: D. L. Barton et al., PLoS Comput. Biol. 13, e1005569 (2017).
 """

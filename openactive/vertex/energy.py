@@ -1,4 +1,4 @@
-"""Area and perimeter elasticity of the vertex model (SPEC §2).
+"""Area and perimeter elasticity of the vertex model (science §2).
 
     U = sum_i [ k/(2 A0) (A_i - A0)^2 + k/2 (P_i - P0)^2 ],   P0 = s0 sqrt(A0),
 

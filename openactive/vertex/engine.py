@@ -1,4 +1,4 @@
-"""The vertex-model engine: jtVM and SPVM on a periodic tiling with T1 transitions (SPEC §2).
+"""The vertex-model engine: jtVM and SPVM on a periodic tiling with T1 transitions (science §2).
 
 :class:`VertexEngine` owns a :class:`~openactive.vertex.mesh.Mesh`, the active variables
 (one OU tension per edge, or one angle per vertex), the random stream and the unwrapped cell
@@ -49,7 +49,7 @@ spinning waits can make a step several times slower, which is why ``import opena
 
 
 class VertexEngine(TissueObservables):
-    """Junction-tension (jtVM) or self-propelled-vertex (SPVM) vertex model, SPEC §2.
+    """Junction-tension (jtVM) or self-propelled-vertex (SPVM) vertex model, science §2.
 
     Equation of motion (no translational noise), ``U`` from :mod:`openactive.vertex.energy`::
 
@@ -68,7 +68,7 @@ class VertexEngine(TissueObservables):
         n_x: cells per row, >= 3.
         n_y: rows, even, >= 4. ``N = n_x n_y`` cells, ``2N`` vertices, ``3N`` edges.
         f: jtVM tension standard deviation / SPVM propulsion force [energy/length], >= 0.
-        tau: tension correlation time / angle time scale [time], > 0 (SPEC default 5).
+        tau: tension correlation time / angle time scale [time], > 0 (default 5, science §2).
         dt: time step [time], > 0 (the study: 0.01).
         s0: target shape index P0/sqrt(A0), > 0; default
             :data:`openactive.units.SHAPE_INDEX` (3.72).
@@ -78,8 +78,8 @@ class VertexEngine(TissueObservables):
         t1_threshold: edge length [length] below which a T1 is made, > 0; default 0.02.
         t1_length: length of the new edge [length], > t1_threshold and < sqrt(A0);
             default 0.022.
-        D_r: SPVM angle diffusion [1/time], >= 0; None (default) gives SPEC's 1/(2 tau); the
-            study used 1/tau. Ignored by jtVM.
+        D_r: SPVM angle diffusion [1/time], >= 0; None (default) gives 1/(2 tau) (science
+            §1); the study used 1/tau. Ignored by jtVM.
         integrator: ``"euler"`` (Euler-Maruyama, default) or ``"heun"``.
         remove_mean_force: subtract the mean vertex force on every force evaluation
             (default True, as in the study).
@@ -168,8 +168,8 @@ class VertexEngine(TissueObservables):
         """The engine of a validated jtVM/SPVM scene.
 
         The applied force amplitude is ``scene.force_prefactor * scene.f``; ``D_r`` is the
-        scene's (SPEC's 1/(2 tau) filled in when unset). A value the Scene accepts but the
-        engine cannot (e.g. ``n_y = 2``) is a :class:`~openactive.SceneError`.
+        scene's (1/(2 tau), science §1, filled in when unset). A value the Scene accepts but
+        the engine cannot (e.g. ``n_y = 2``) is a :class:`~openactive.SceneError`.
         """
         try:
             return cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,

@@ -1,4 +1,4 @@
-"""The vertex models' family (SPEC §2): ``jtvm`` (junction tensions, pair-wise) and ``spvm``
+"""The vertex models' family (science §2): ``jtvm`` (junction tensions, pair-wise) and ``spvm``
 (self-propelled vertices) on a periodic tiling. Their scene keys and defaults, their engine, the
 tiling's stability bound and linear response, their throughput and their length scale. The
 registry is :mod:`openactive.registry`; nothing here imports the engine or its kernels.

@@ -1,4 +1,4 @@
-"""Periodic polygonal tiling of the vertex model (SPEC §2): arrays, builder, geometry, checks.
+"""Periodic polygonal tiling of the vertex model (science §2): arrays, builder, geometry, checks.
 
 A :class:`Mesh` stores vertices, edges and cells in flat integer arrays that the Numba kernels
 of the vertex model use directly (layout in :mod:`openactive.vertex._geometry`). Every
@@ -194,7 +194,7 @@ class Mesh:
     def geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Areas ``(N,)`` [length^2], perimeters ``(N,)`` [length], raw centroids ``(N, 2)``.
 
-        The area is the shoelace formula, the centroid the area centroid of SPEC §2,
+        The area is the shoelace formula, the centroid the area centroid of science §2,
         ``r_i = (1/(6 A_i)) sum_mu (r_mu + r_mu+1)(x_mu y_mu+1 - x_mu+1 y_mu)``, in the
         periodic image of the cell's first vertex (not unwrapped over time; see
         :meth:`openactive.vertex.engine.VertexEngine.centroids`).

@@ -1,4 +1,4 @@
-"""What a vertex-model state measures (SPEC §2, §4): sizes, time, the unwrapped cell centroids
+"""What a vertex-model state measures (science §2, §4): sizes, time, the unwrapped cell centroids
 and their reference sites, areas, perimeters, the energy U and the forces per vertex.
 
 :class:`TissueObservables` is the read-only half of :class:`~openactive.vertex.engine.
@@ -94,7 +94,7 @@ class TissueObservables:
 
     # ------------------------------------------------------------------ observables
     def centroids(self) -> np.ndarray:
-        """Unwrapped area centroids of the cells, ``(N, 2)`` [length] (SPEC §2).
+        """Unwrapped area centroids of the cells, ``(N, 2)`` [length] (science §2).
 
         Tracked continuously: on every step each centroid moves to the periodic image nearest
         its previous value, so displacements from :meth:`reference` are meaningful.
@@ -124,7 +124,7 @@ class TissueObservables:
         return A, P
 
     def energy(self) -> float:
-        """Elastic energy U [energy] (SPEC §2)."""
+        """Elastic energy U [energy] (science §2)."""
         A, P = self._geometry()
         return float(_forces.energy(A, P, self._fpar[_kernel_vectors.F_KA], self._p.A0, self._p.k,
                                     self._fpar[_kernel_vectors.F_P0]))

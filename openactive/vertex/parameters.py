@@ -1,4 +1,5 @@
-"""The parameters of a vertex-model run (SPEC §2): checked once, packed for the kernels, described.
+"""The parameters of a vertex-model run (science §2): checked once, packed for the kernels,
+described.
 
 :class:`VertexParameters` holds the physical and numerical parameters of a jtVM or SPVM run,
 validated on construction (one wording, :mod:`openactive.checks`), and is the one place that
@@ -42,11 +43,11 @@ def _real(name: str, value: object, low: float, **kw: Any) -> float:
 
 @dataclass(frozen=True)
 class VertexParameters:
-    """Validated parameters of a jtVM / SPVM run (SPEC §2).
+    """Validated parameters of a jtVM / SPVM run (science §2).
 
     The fields are the arguments of :class:`~openactive.vertex.engine.VertexEngine` but
     ``parallel``, with its defaults, units and ranges (documented there); after construction
-    ``D_r`` holds the rate in use (None is replaced by SPEC's 1/(2 tau),
+    ``D_r`` holds the rate in use (None is replaced by the default 1/(2 tau) (science §1),
     :func:`~openactive.vertex.dynamics.default_D_r`) and every value is a plain Python object.
 
     Raises:
@@ -138,6 +139,6 @@ class VertexParameters:
             "integrator": self.integrator,
             "remove_mean_force": self.remove_mean_force,
             "lattice_spacing": lattice_spacing(self.A0),
-            "centroid": "area centroid (SPEC §2), unwrapped, cell i = row * n_x + col",
+            "centroid": "area centroid (science §2), unwrapped, cell i = row * n_x + col",
             "rng": "numpy PCG64 (tensions/angles), SplitMix64 hash (T1 tensions)",
         }

@@ -1,4 +1,4 @@
-"""T1 transitions (neighbour exchange) of the vertex model (SPEC §2).
+"""T1 transitions (neighbour exchange) of the vertex model (science §2).
 
 An edge ``a-b`` shorter than ``threshold`` is replaced by the perpendicular edge of length
 ``length`` with the same midpoint: the two cells that shared the edge (P, R) lose a side and

@@ -1,4 +1,4 @@
-"""C(r) against the direct O(N^2) pair sum written here (SPEC §4)."""
+"""C(r) against the direct O(N^2) pair sum written here (science §4)."""
 
 import numpy as np
 import pytest

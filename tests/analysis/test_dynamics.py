@@ -1,4 +1,4 @@
-"""MSD and F_s against direct loops and a random walk of known diffusion (SPEC §4)."""
+"""MSD and F_s against direct loops and a random walk of known diffusion (science §4)."""
 
 import numpy as np
 import pytest

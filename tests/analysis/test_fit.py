@@ -1,4 +1,4 @@
-"""u2_fit recovers the constant and the log slope of synthetic <u^2>(N) (SPEC §4)."""
+"""u2_fit recovers the constant and the log slope of synthetic <u^2>(N) (science §4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Hexatic and translational order against lattices with known answers (SPEC §4)."""
+"""Hexatic and translational order against lattices with known answers (science §4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Displacements and <|u_q|^2> against the direct O(N M) sum (SPEC §3, §4)."""
+"""Displacements and <|u_q|^2> against the direct O(N M) sum (science §3, §4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Statistics of correlated series and fits with covariance against exact cases (SPEC §4).
+"""Statistics of correlated series and fits with covariance against exact cases (science §4).
 
 Convention: tau_int = 1/2 + sum_{t>=1} rho(t) [samples], so an AR(1) process
 x_t = phi x_{t-1} + e_t has tau_int = (1 + phi) / (2 (1 - phi)) and white noise 1/2; the exact

@@ -1,4 +1,4 @@
-"""S(q), radial average and first peak against direct sums written here (SPEC §4)."""
+"""S(q), radial average and first peak against direct sums written here (science §4)."""
 
 import numpy as np
 import pytest

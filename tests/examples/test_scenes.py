@@ -1,4 +1,4 @@
-"""The study's scenes (``examples/<scene>/run.py``, SPEC §5) at their ``smoke`` preset (the
+"""The study's scenes (``examples/<scene>/run.py``, science §5) at their ``smoke`` preset (the
 ``small`` preset with shorter runs): each runs, writes its summary and figure, and its numbers
 fall inside the ranges the physics gives (not frozen values). One LocalCluster of 2 workers
 serves every scene; scenes that share runs (MSD vs f, C_q0(r)) reuse them.

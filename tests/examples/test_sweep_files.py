@@ -1,6 +1,6 @@
 """The scenes' sweep files: every one parses and every point is a valid scene (the paper
 presets run for hours on this machine, so an error must show here, not at their start), and a
-scene's presets differ in size and length, never in the model or its conventions (SPEC §1)."""
+scene's presets differ in size and length, never in the model or its conventions (science §1)."""
 
 from __future__ import annotations
 

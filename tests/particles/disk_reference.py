@@ -1,4 +1,4 @@
-"""Slow, obvious NumPy references for the disk models (SPEC §1), used by the tests only."""
+"""Slow, obvious NumPy references for the disk models (science §1), used by the tests only."""
 
 from __future__ import annotations
 

@@ -58,7 +58,7 @@ def test_one_euler_step_is_the_direct_sum_and_the_generators_draws(model: str) -
 
 @pytest.mark.parametrize("D_r", [None, 0.3])
 def test_the_angle_increments_follow_the_scene_s_tau_or_its_D_r(D_r) -> None:
-    """SPEC §1: dtheta/dt = sqrt(1/tau) eta, so one step adds sqrt(dt / tau) xi with the
+    """science §1: dtheta/dt = sqrt(1/tau) eta, so one step adds sqrt(dt / tau) xi with the
     engine's normals xi (written from the Scene, not from the engine's own D_r); an explicit
     D_r adds sqrt(2 D_r dt) xi. A rule that doubled D_r fails here."""
     keys = {} if D_r is None else {"D_r": D_r}

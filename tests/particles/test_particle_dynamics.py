@@ -1,4 +1,4 @@
-"""Integrators of SPEC §1: one Euler step, Heun's order, centre of mass, angle statistics,
+"""Integrators of science §1: one Euler step, Heun's order, centre of mass, angle statistics,
 the lattice start."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Forces of ABP and pABP vs a direct NumPy pair sum (SPEC §1), on both force routes."""
+"""Forces of ABP and pABP vs a direct NumPy pair sum (science §1), on both force routes."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def test_forces_match_direct_pair_sum(platform, model, route):
     F_ref, A_ref = direct_forces(pos, theta, sim.state().box, model, 0.1)
     tol = TOLERANCE.get((platform, route), 1e-5)
     if route == "kernel" and model == "pabp":
-        tol = max(tol, 1e-5)  # the O(eps^2) z-shift of SPEC §1
+        tol = max(tol, 1e-5)  # the O(eps^2) z-shift of science §1
     assert rel(sim.interaction_forces(), F_ref) <= tol
     assert rel(sim.active_forces(), A_ref) <= tol
     assert sim.energy() == pytest.approx(direct_energy(pos, sim.state().box), rel=max(tol, 1e-6))

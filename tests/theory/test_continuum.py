@@ -1,4 +1,4 @@
-"""Continuum formulas of SPEC §3: closed forms vs quadrature, and their limits."""
+"""Continuum formulas of science §3: closed forms vs quadrature, and their limits."""
 
 import numpy as np
 import pytest

@@ -1,6 +1,6 @@
 """Linear response of the disk crystal (openactive.theory.disk_response).
 
-References kept here: a NumPy energy of the disk packing (SPEC §1) differentiated by finite
+References kept here: a NumPy energy of the disk packing (science §1) differentiated by finite
 differences, a direct pair sum of the linearised pABP force, the mode sum rebuilt in real
 space, an OpenMM run and (validate tier) a NumPy integrator of the nonlinear disk model.
 """
@@ -15,7 +15,7 @@ from openactive.crystal import lattice_spacing, triangular_lattice
 
 
 def disk_energy(x, box, D=2.0, k=1.0):
-    """SPEC §1: sum over unordered pairs of (k/2)(D - r)^2 Theta(D - r), minimum image."""
+    """science §1: sum over unordered pairs of (k/2)(D - r)^2 Theta(D - r), minimum image."""
     d = _min_image(x[None, :, :] - x[:, None, :], box)
     r = np.hypot(d[..., 0], d[..., 1])
     iu = np.triu_indices(len(x), 1)
@@ -191,7 +191,7 @@ def test_linear_response_vs_particle_simulation(model, n, T):
 
 def simulate_disks(n_x, n_y, f, tau, model, *, dt=0.02, t_burn=250.0, t_run=2000.0, R=16,
                    seed=0, series=False):  # fmt: skip
-    """Reference NumPy integrator of the nonlinear disk model of SPEC §1 (Euler-Maruyama,
+    """Reference NumPy integrator of the nonlinear disk model of science §1 (Euler-Maruyama,
     zeta = k = 1, D = 2, D' = 3, phi = 1), R independent replicas from the lattice with
     uniform random angles. The pair list is fixed at the lattice's pairs within D' (valid
     while no particle moves by ~(sqrt(3) a - D')/2 = 0.15, true at f = 0.01).

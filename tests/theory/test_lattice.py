@@ -1,7 +1,7 @@
-"""The harmonic triangular lattice of SPEC §3: kernel, spectra, exact lattice sums.
+"""The harmonic triangular lattice of science §3: kernel, spectra, exact lattice sums.
 
-References kept here: the SPEC formulas written out, and a real-space Lyapunov solution of the
-lattice (an N x N graph Laplacian from the site positions, scipy's Lyapunov solver).
+References kept here: the formulas of science §3 written out, and a real-space Lyapunov solution
+of the lattice (an N x N graph Laplacian from the site positions, scipy's Lyapunov solver).
 """
 
 import numpy as np
@@ -75,7 +75,7 @@ def test_limits():
     pair = theory.lattice_spectrum(np.zeros(2), A, "fdt", T2=1.0, gamma=2.0, zeta=1.0, k=1.0)
     assert pair == pytest.approx(2.0)
     assert np.isinf(theory.lattice_spectrum(np.zeros(2), A, "fdt", T1=1e-12, T2=1.0, gamma=2.0))
-    # ... and with gamma = 0 it is equipartition of the total <|u_q|^2> at kB T1 (SPEC §3)
+    # ... and with gamma = 0 it is equipartition of the total <|u_q|^2> at kB T1 (science §3)
     eq = theory.lattice_spectrum(q[1], A, "fdt", T1=0.5, k=2.0)
     assert eq == pytest.approx(0.5 / (theory.lattice_kernel(q[1], A) * 2.0))
     # tau -> 0 at fixed sigma^2 tau: stress noise becomes white link noise, flat spectrum
@@ -90,7 +90,7 @@ def _real_space_u2(n_x, n_y, noise, **p):
     d = r0[None, :, :] - r0[:, None, :]
     d -= L * np.round(d / L)
     adj = np.isclose(np.hypot(d[..., 0], d[..., 1]), A).astype(float)
-    lap = np.diag(adj.sum(1)) - adj  # graph Laplacian, = -lap of SPEC §3
+    lap = np.diag(adj.sum(1)) - adj  # graph Laplacian, = -lap of science §3
     N = n_x * n_y
     assert np.allclose(adj.sum(1), 6)
     # basis orthogonal to the uniform mode (the centre of mass decouples)

@@ -1,4 +1,4 @@
-"""LatticeEngine (openactive/lattice/engine.py): the exact mode-by-mode simulation of SPEC §3.
+"""LatticeEngine (openactive/lattice/engine.py): the exact mode-by-mode simulation of science §3.
 
 Statistics: with ``start="stationary"`` and dt far beyond every relaxation time, successive
 frames are independent exact samples, and each mode u_q is Gaussian. Then
@@ -179,7 +179,7 @@ def test_parameters_of_other_noises_are_ignored():
 
 
 def test_analysis_layer_reproduces_the_lattice_spectrum():
-    """openactive.analysis.spectrum on engine frames vs theory.lattice_spectrum (SPEC §3: the
+    """openactive.analysis.spectrum on engine frames vs theory.lattice_spectrum (science §3: the
     place where the analysis layer is checked against a formula). Ratio over all modes and
     M = 30 independent frames: standard deviation 1/sqrt(M (N-1)), 4 sigma."""
     from openactive.analysis.spectrum import displacement_spectrum, displacements

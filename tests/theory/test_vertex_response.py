@@ -1,6 +1,6 @@
 """Linear response of the hexagonal vertex tiling (openactive.theory.vertex_response).
 
-References kept here: NumPy energy functions of the periodic hexagonal tiling (SPEC §2)
+References kept here: NumPy energy functions of the periodic hexagonal tiling (science §2)
 differentiated by finite differences, direct edge sums of the active forces, and (validate
 tier) a fixed-topology NumPy vertex integrator and the package's own VertexEngine.
 """
@@ -16,7 +16,7 @@ from openactive.theory.vertex_response import _CELL, _SUB
 
 
 def _polygon_energy(r, s0, A0=1.0, k=1.0):
-    """SPEC §2 cell energy of polygon(s) r, (..., n, 2), summed over the leading axes."""
+    """science §2 cell energy of polygon(s) r, (..., n, 2), summed over the leading axes."""
     nxt = np.roll(r, -1, axis=-2)
     area = 0.5 * np.sum(r[..., 0] * nxt[..., 1] - nxt[..., 0] * r[..., 1], axis=-1)
     perim = np.sum(np.linalg.norm(nxt - r, axis=-1), axis=-1)
@@ -136,7 +136,7 @@ def test_vertex_noise_and_centroid_maps_match_direct_sums():
 def test_vertex_response_properties():
     jt = theory.VertexLinearResponse(12, 12, 1e-4, 5.0, "jtvm")
     B, mu = jt.elastic_moduli()
-    assert 1e-3 < mu < 5e-3 and B > 1.0  # barely rigid at s0 = 3.72 (SPEC §2)
+    assert 1e-3 < mu < 5e-3 and B > 1.0  # barely rigid at s0 = 3.72 (science §2)
     evals = np.linalg.eigvalsh(jt.dynamical_matrix(jt.wavevectors.reshape(-1, 2)[1:]))
     assert evals.min() > 0
     # jtVM (pair-wise) saturates with N, SPVM (particle-wise) grows
@@ -156,9 +156,9 @@ def test_vertex_response_properties():
 
 def simulate_tiling(n_x, n_y, f, tau, model, *, dt=0.05, t_burn=2000.0, t_run=20000.0, R=8,
                     seed=0):  # fmt: skip
-    """Reference NumPy integrator of the vertex model of SPEC §2 with a fixed topology
+    """Reference NumPy integrator of the vertex model of science §2 with a fixed topology
     (Euler-Maruyama, k = A0 = zeta = 1, s0 = 3.72; no T1 transitions: at f ~ 1e-4 no edge
-    comes near the threshold). jtVM tensions are advanced exactly (SPEC §2); SPVM angles
+    comes near the threshold). jtVM tensions are advanced exactly (science §2); SPVM angles
     diffuse with D_r = 1/(2 tau). R independent replicas from the regular tiling.
 
     Returns:

@@ -1,4 +1,4 @@
-"""Active forces and noise of jtVM / SPVM (SPEC §2): OU tensions, angle diffusion, momentum."""
+"""Active forces and noise of jtVM / SPVM (science §2): OU tensions, angle diffusion, momentum."""
 
 from __future__ import annotations
 
@@ -106,7 +106,7 @@ def test_ou_tension_variance_and_correlation():
 
 @pytest.mark.parametrize("D_r, expected", [(None, 0.1), (0.2, 0.2)])
 def test_spvm_angle_diffusion(D_r, expected):
-    """<(theta(t+s) - theta(t))^2> = 2 D_r s; D_r defaults to SPEC's 1/(2 tau)."""
+    """<(theta(t+s) - theta(t))^2> = 2 D_r s; D_r defaults to the default 1/(2 tau) (science §1)."""
     tau, dt = 5.0, 0.05
     eng = VertexEngine(model="spvm", n_x=6, n_y=6, f=0.0, tau=tau, dt=dt, seed=6, D_r=D_r)
     assert eng.metadata()["D_r"] == pytest.approx(expected)

@@ -1,4 +1,4 @@
-"""Energy and analytic forces of the vertex model (SPEC §2), and relaxation at f = 0."""
+"""Energy and analytic forces of the vertex model (science §2), and relaxation at f = 0."""
 
 from __future__ import annotations
 

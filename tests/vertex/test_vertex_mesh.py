@@ -1,4 +1,4 @@
-"""Mesh builder, geometry (area, perimeter, area centroid) and mesh validation (SPEC §2)."""
+"""Mesh builder, geometry (area, perimeter, area centroid) and mesh validation (science §2)."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def test_centroid_is_not_the_vertex_mean():
     means = np.array([mesh.polygon(i).mean(0) for i in range(mesh.n_cells)])
     d = C - means
     d -= np.asarray(mesh.box) * np.round(d / np.asarray(mesh.box))
-    assert np.abs(d).max() > 1e-3  # the SPEC asks for the area centroid
+    assert np.abs(d).max() > 1e-3  # science §2 asks for the area centroid
 
 
 @pytest.mark.parametrize("n_x, n_y", [(2, 4), (3, 3), (3, 2), (4.0, 4), (True, 4)])

@@ -1,5 +1,5 @@
 """VertexParameters (openactive/vertex/parameters.py): checks, the D_r convention, the kernels'
-parameter vectors against the formulas of SPEC §2, and the engine's use of them."""
+parameter vectors against the formulas of science §2, and the engine's use of them."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def test_values_are_checked_and_plain():
     p = VertexParameters(**dict(BASE, n_x=np.int64(5), f=np.float32(0.25)))
     assert type(p.n_x) is int and p.n_x == 5
     assert type(p.f) is float and p.f == 0.25
-    assert p.D_r == 1 / (2 * 5.0)  # None -> SPEC's 1/(2 tau)
+    assert p.D_r == 1 / (2 * 5.0)  # None -> the default 1/(2 tau) (science §1)
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.f = 0.3
     with pytest.raises(ValueError, match=r"VertexEngine: n_y = 5 must be even"):
@@ -43,7 +43,7 @@ def test_D_r_convention(D_r, convention):
 
 @pytest.mark.parametrize("model", ["jtvm", "spvm"])
 def test_kernel_vectors_follow_the_formulas(model):
-    """fpar/ipar entries against SPEC §2: area modulus k/A0, P0 = s0 sqrt(A0), dt/zeta, the exact
+    """fpar/ipar entries against science §2: area modulus k/A0, P0 = s0 sqrt(A0), dt/zeta, the exact
     OU step (e^{-dt/tau}, f sqrt(1 - e^{-2 dt/tau})) and the angle kick sqrt(2 D_r dt)."""
     p = VertexParameters(model=model, n_x=5, n_y=6, f=0.3, tau=4.0, dt=0.02, s0=3.6, k=2.0,
                          A0=1.5, zeta=0.5, t1_threshold=0.03, t1_length=0.04, D_r=0.7,

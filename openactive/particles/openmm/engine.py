@@ -1,4 +1,4 @@
-"""The disk models (SPEC §1) on OpenMM: one engine per route, behind the engine protocol that
+"""The disk models (science §1) on OpenMM: one engine per route, behind the engine protocol that
 :class:`~openactive.Simulation` drives (step, state, forces, exact get/set_state).
 
 - :class:`FusedDiskEngine` (``route = "fused"``): theta is the z coordinate of the Context's

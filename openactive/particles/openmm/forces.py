@@ -1,4 +1,4 @@
-"""Forces of the disk models (SPEC §1) as OpenMM Force objects.
+"""Forces of the disk models (science §1) as OpenMM Force objects.
 
 All quantities in reduced units: D/2 = 1, k (D/2)^2 = 1, zeta/k = 1; OpenMM's nm, ps and kJ/mol
 stand for [length], [time] and [energy] (see ``openactive/units.py``).
@@ -23,7 +23,7 @@ from openactive.units import strip
 
 
 def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.CustomNonbondedForce:
-    """OpenMM force of the pair energy ``pair_energy * k * (D - r)^2 Theta(D - r)`` (SPEC §1).
+    """OpenMM force of the pair energy ``pair_energy * k * (D - r)^2 Theta(D - r)`` (science §1).
 
     Args:
         D: disk diameter [length].
@@ -42,7 +42,7 @@ def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.C
 
 
 def pair_active_zforce(f: float, Dprime: float, eps: float) -> openmm.CustomNonbondedForce:
-    """One Cartesian component of the pABP force through the z-route of SPEC §1.
+    """One Cartesian component of the pABP force through the z-route of science §1.
 
     With z_mu = eps (c + s_mu), the energy ``(f/eps) Phi(r)`` gives the z-force
     ``f sum_nu beta(r) (s_mu - s_nu)`` up to O(eps^2) (in-plane part discarded).

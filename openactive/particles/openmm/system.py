@@ -1,4 +1,4 @@
-"""Build the OpenMM System and integrator of a disk model (SPEC §1) on an OpenMM route.
+"""Build the OpenMM System and integrator of a disk model (science §1) on an OpenMM route.
 
 Data flow: :class:`~openactive.particles.model.DiskModel` -> :func:`fused_system` or
 :func:`kernel_system` -> (``openmm.System``, integrator) -> the route's engine
