@@ -109,7 +109,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
             if key == "defect_fraction":
                 ax.set_yscale("log")
         N = summary["parts"][model]["N"][0]
-        axes[0, col].set_title(f"{model} N = {N} (f: {'study' if model == 'pabp' else 'SPEC'}"
+        axes[0, col].set_title(f"{model} N = {N} (f: {'study' if model == 'pabp' else 'science §1'}"
                                f" convention)", fontsize=10)
         axes[-1, col].set_xlabel("f")
     axes[0, 0].set_ylabel(r"$\Psi_6$")

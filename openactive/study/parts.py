@@ -124,7 +124,7 @@ class Part:
                       if conv.get(k) is not None}
         convention["f"] = ("the study's (applied force = force_prefactor * f, science §1)"
                            if conv.get("force_prefactor", 1.0) != 1.0
-                           else "as in SPEC and the study (force_prefactor = 1)")
+                           else "as in science §1 and the study (force_prefactor = 1)")
         return {
             "model": meta.get("model"),
             "preset": self.preset,

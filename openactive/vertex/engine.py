@@ -186,7 +186,7 @@ class VertexEngine(TissueObservables):
     # ------------------------------------------------------------------ description
     def __repr__(self) -> str:
         p = self._p
-        D_r = None if p.D_r_convention.startswith("SPEC") and p.D_r == default_D_r(
+        D_r = None if p.D_r_convention.startswith("default") and p.D_r == default_D_r(
             p.tau) else p.D_r
         return (f"VertexEngine(model={p.model!r}, n_x={p.n_x}, n_y={p.n_y}, "
                 f"f={p.f!r}, tau={p.tau!r}, dt={p.dt!r}, s0={p.s0!r}, "

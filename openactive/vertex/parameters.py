@@ -95,12 +95,12 @@ class VertexParameters:
 
     @property
     def D_r_convention(self) -> str:
-        """Which convention ``D_r`` follows: ``"SPEC: D_r = 1/(2 tau)"``,
+        """Which convention ``D_r`` follows: ``"default: D_r = 1/(2 tau)"``,
         ``"study: D_r = 1/tau"`` or ``"custom"``."""
         if math.isclose(self.D_r, 1.0 / self.tau, rel_tol=1e-12):
             return "study: D_r = 1/tau"
         if math.isclose(self.D_r, 0.5 / self.tau, rel_tol=1e-12):
-            return "SPEC: D_r = 1/(2 tau)"
+            return "default: D_r = 1/(2 tau)"
         return "custom"
 
     def as_dict(self) -> dict[str, Any]:

@@ -133,7 +133,7 @@ def test_study_conventions_are_recorded():
     assert eng.metadata()["D_r_convention"].startswith("study")
     eng = VertexEngine(model="spvm", n_x=4, n_y=4, f=0.02, tau=5.0, dt=0.01)
     assert eng.metadata()["D_r"] == pytest.approx(0.1)
-    assert eng.metadata()["D_r_convention"].startswith("SPEC")
+    assert eng.metadata()["D_r_convention"].startswith("default")
 
 
 GOOD = dict(model="jtvm", n_x=4, n_y=4, f=0.1, tau=5.0, dt=0.01)

@@ -33,8 +33,8 @@ def test_values_are_checked_and_plain():
         VertexParameters(**dict(BASE, integrator="rk4"))
 
 
-@pytest.mark.parametrize("D_r, convention", [(None, "SPEC: D_r = 1/(2 tau)"),
-                                              (0.1, "SPEC: D_r = 1/(2 tau)"),
+@pytest.mark.parametrize("D_r, convention", [(None, "default: D_r = 1/(2 tau)"),
+                                              (0.1, "default: D_r = 1/(2 tau)"),
                                               (0.2, "study: D_r = 1/tau"), (0.3, "custom"),
                                               (0.0, "custom")])
 def test_D_r_convention(D_r, convention):
