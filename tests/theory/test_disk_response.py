@@ -176,11 +176,10 @@ def _simulated_u2(model: str, n: int, tau: float, T: float, dt: float = 0.02, f:
 
 @pytest.mark.parametrize("model, n, T", [("pabp", 16, 500.0), ("abp", 8, 2000.0)])
 def test_linear_response_vs_particle_simulation(model, n, T):
-    """The fit-free prediction vs the nonlinear OpenMM model at f = 0.01, tau = 2 (short version;
-    N = 1024 and longer runs in benchmarks/linear_response.py). Measured here: pABP N = 256
-    ratio 1.000 +- 0.006, ABP N = 64 ratio 1.013 +- 0.023 (block errors). The issue's 5% bound
-    is >= 2 block errors for ABP and ~8 for pABP; the seed is fixed, so the check is
-    deterministic."""
+    """The fit-free prediction vs the nonlinear model at f = 0.01, tau = 2 (the README quotes
+    these numbers). Measured here: pABP N = 256 ratio 1.000 +- 0.006, ABP N = 64 ratio
+    1.013 +- 0.023 (block errors). The 5 % bound is >= 2 block errors for ABP and ~8 for pABP;
+    the seed is fixed, so the check is deterministic."""
     tau = 2.0
     predicted = theory.disk_u2(n, n, 0.01, tau, model=model)
     measured, error = _simulated_u2(model, n, tau, T)
