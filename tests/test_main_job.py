@@ -141,3 +141,21 @@ def test_run_summary_of_a_tissue_draws_polygons(tmp_path):
     before = {tuple(sorted(e)) for row in traj.cells[-2] for e in zip(
         row[row >= 0], np.roll(row[row >= 0], -1), strict=True)}
     assert all(tuple(e) not in before for e in t1.tolist())
+
+
+def test_the_readme_quotes_what_the_main_job_prints(tmp_path, capsys, monkeypatch):
+    """`openactive run` on the embedded default scene is deterministic: the README's quoted
+    closing summary is what it prints (every line but the figures' paths)."""
+    import re
+    from pathlib import Path
+
+    from openactive.cli import main
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = re.search(r"```\n(openactive: pabp N = .*?)```", readme, flags=re.S)
+    assert block, "README lacks the main job's quoted output"
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "-q"]) == 0
+    printed = [line for line in capsys.readouterr().out.splitlines()
+               if not line.strip().startswith("figures:")]
+    assert printed == block.group(1).rstrip("\n").splitlines()
