@@ -596,38 +596,44 @@ def _run_length(scene: Scene, steps: int | None, duration: float | None) -> Scen
     return scene.replace(steps=steps, duration=duration)
 
 
-def _same_scene(directory: RunDirectory, scene: Scene) -> None:
-    """Refuse to continue a run of another scene in ``directory`` (its ``scene.toml``)."""
+def _differences(directory: RunDirectory, scene: Scene, ignore: tuple[str, ...]
+                 ) -> tuple[dict, list[str]] | None:
+    """``(the directory's scene, the keys where it differs from scene's)`` outside ``ignore``,
+    both resolved; None where the directory has no ``scene.toml`` (rebuilt on resume, and the
+    checkpoint's ledger vouches that the segments are its own). An unreadable one is an
+    error."""
+    path = directory.file(layout.SCENE)
+    if not path.is_file():
+        return None
     try:
-        stored = toml.loads(directory.file(layout.SCENE).read_text())
-    except (OSError, toml.TOMLDecodeError):
-        return  # resume checks the checkpoint's own scene against the directory
+        saved = Scene.from_dict(toml.loads(path.read_text())).resolved()
+    except (OSError, toml.TOMLDecodeError, SceneError) as exc:
+        raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
     want = scene.resolved()
-    differ = sorted(k for k in set(stored) | set(want)
-                    if k != "threads" and stored.get(k) != want.get(k))
-    if differ:
+    return saved, sorted(k for k in set(saved) | set(want)
+                         if k not in ignore and saved.get(k) != want.get(k))
+
+
+def _same_scene(directory: RunDirectory, scene: Scene) -> None:
+    """Refuse to continue a run of another scene in ``directory`` (``threads`` may differ: it
+    changes the speed, not the result)."""
+    found = _differences(directory, scene, ("threads",))
+    if found and found[1]:
+        saved, differ = found
+        want = scene.resolved()
         raise SimulationError(
             f"{str(directory.path)!r} holds a run of another scene (keys {', '.join(differ)} "
-            f"differ: {[stored.get(k) for k in differ]} there, "
+            f"differ: {[saved.get(k) for k in differ]} there, "
             f"{[want.get(k) for k in differ]} here); give another output directory, or move "
             "this one away to start the new scene there")
 
 
 def _match_directory(directory: RunDirectory, scene: Scene, checkpoint: Path) -> None:
     """The checkpoint's scene must be the directory's (a checkpoint copied from another run
-    is refused)."""
-    path = directory.file(layout.SCENE)
-    if not path.is_file():
-        return  # rebuilt from the checkpoint; its ledger vouches that the segments are its own
-    try:
-        saved = Scene.from_dict(toml.loads(path.read_text())).resolved()
-    except (OSError, toml.TOMLDecodeError, SceneError) as exc:
-        raise SimulationError(f"{str(path)!r} cannot be read: {exc}") from None
-    want = scene.resolved()
-    # the run length may differ: an extension writes the checkpoint first, then scene.toml
-    diff = sorted(k for k in set(saved) | set(want)
-                  if k not in RUN_LENGTH and saved.get(k) != want.get(k))
-    if diff:
+    is refused); the run length may differ, as an extension writes the checkpoint first, then
+    scene.toml."""
+    found = _differences(directory, scene, RUN_LENGTH)
+    if found and found[1]:
         raise SimulationError(f"checkpoint {str(checkpoint)!r} does not belong to this run "
                               f"directory: its scene differs from {layout.SCENE} in "
-                              f"{', '.join(diff)}")
+                              f"{', '.join(found[1])}")
