@@ -334,7 +334,7 @@ def test_mixed_presets_pick_each_parts_sweep_file_and_run_directory(tmp_path, mo
             return {"preset": self.preset}
 
     def fake_run_part(name, sweep_file, out, override, client=None, progress=True,
-                      preset="small"):
+                      preset="small", stream=None):
         calls[name] = (Path(sweep_file).name, Path(out), dict(override or {}), preset)
         return FakePart(name, preset)
 
