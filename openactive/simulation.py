@@ -75,6 +75,27 @@ def notice_if_slow(enabled: bool, what: str, after_s: float = SLOW_START_S) -> I
                   file=sys.stderr, flush=True)
 
 
+@contextlib.contextmanager
+def whole_against_ctrl_c() -> Iterator[None]:
+    """Hold SIGINT back while the enclosed write runs, then deliver it to the handler that was
+    in force (the run loop's deferral, or Python's KeyboardInterrupt): a Ctrl-C never cuts a
+    checkpoint or a segment in half, nor turns into the error of a half-closed file. Only in
+    the main thread; elsewhere signals stay as they are."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[tuple[int, Any]] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: got.append((signum, frame)))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if got and callable(previous):
+            previous(*got[0])
+        elif got and previous == signal.SIG_DFL:
+            raise KeyboardInterrupt
+
+
 def make_engine(scene: Scene) -> Engine:
     """The engine of ``scene``'s model and route (the registry of :mod:`openactive.engine`,
     resolved once here)."""
@@ -447,6 +468,10 @@ class Simulation:
         return cls(scene, output=d.path, progress=progress)
 
     def _save_checkpoint(self, status: str) -> None:
+        with whole_against_ctrl_c():
+            self._commit_checkpoint(status)
+
+    def _commit_checkpoint(self, status: str) -> None:
         assert self.directory is not None
         step = self.engine.step_count
         if step != self._last_frame_step and any(w.trigger(step) for w in self.writers):
@@ -471,6 +496,10 @@ class Simulation:
     def _write_derived(self, directory: RunDirectory, names: tuple[str, ...]) -> None:
         """Write the files that follow from the scene and the engine alone (``scene.toml``,
         ``reference.npz``): at the start, and on resume where one is missing."""
+        with whole_against_ctrl_c():
+            self._write_derived_files(directory, names)
+
+    def _write_derived_files(self, directory: RunDirectory, names: tuple[str, ...]) -> None:
         if layout.SCENE in names:
             self.scene.save(directory.file(layout.SCENE), resolved=True)
         if layout.REFERENCE in names:
@@ -565,7 +594,8 @@ class Simulation:
             "steps_per_s": self._steps_run / self._wall if self._wall > 0 else None,
             "written": datetime.datetime.now(datetime.timezone.utc).isoformat(),
         }
-        self.directory.write_metadata(meta)
+        with whole_against_ctrl_c():
+            self.directory.write_metadata(meta)
 
 
 def _gsd_writer(directory: RunDirectory, trigger: Periodic, sim: Simulation,

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import openactive
@@ -149,3 +150,27 @@ def test_a_slow_start_says_what_it_is_doing_and_how_long_it_took(capsys) -> None
     with notice_if_slow(False, "disabled", after_s=0.0):
         _time.sleep(0.1)
     assert capsys.readouterr().err == ""
+
+
+def test_a_ctrl_c_during_a_write_is_delivered_after_it(tmp_path) -> None:
+    """SIGINT while a checkpoint is being written waits for the write, then interrupts: the
+    file is whole and the interrupt is a KeyboardInterrupt, not the error of a half-closed
+    zip (seen when Ctrl-C hit the first checkpoint of a run)."""
+    from openactive.atomic import atomic_save_npz
+    from openactive.simulation import whole_against_ctrl_c
+
+    path = tmp_path / "x.npz"
+    with pytest.raises(KeyboardInterrupt):
+        with whole_against_ctrl_c():
+            os.kill(os.getpid(), signal.SIGINT)  # arrives mid-write
+            atomic_save_npz(path, a=np.arange(10**6))
+    assert np.load(path)["a"].size == 10**6
+    flagged = []
+    previous = signal.signal(signal.SIGINT, lambda s, f: flagged.append(s))
+    try:  # inside the run loop's deferral the signal reaches its flag, after the write
+        with whole_against_ctrl_c():
+            os.kill(os.getpid(), signal.SIGINT)
+            assert flagged == []
+        assert flagged == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, previous)
