@@ -26,7 +26,7 @@ This package never imports OpenMM.
 """
 
 from openactive.analysis.correlation import Correlation, correlation
-from openactive.analysis.defects import defect_clusters, defect_statistics
+from openactive.analysis.defects import defect_clusters, defect_statistics, hexatic_exponent
 from openactive.analysis.density import NumberVariance, number_variance
 from openactive.analysis.dynamics import log_lags, msd, self_intermediate_scattering
 from openactive.analysis.fit import U2Fit, u2_fit
@@ -71,6 +71,7 @@ from openactive.analysis.structure import (
 from openactive.analysis.system import from_system
 
 __all__ = [
+    "hexatic_exponent",
     "defect_clusters",
     "defect_statistics",
     "NumberVariance",

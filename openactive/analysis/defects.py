@@ -5,6 +5,8 @@ KTHNY melting reads them (Nelson and Halperin, Phys. Rev. B 19, 2457 (1979)): a 
 pair, the crystal's own thermal defects; an isolated neutral pair is a free dislocation, the
 mark of the hexatic phase; a cluster of net charge holds free disclinations, the mark of the
 liquid. Larger neutral clusters (grain boundaries, strings) are counted apart.
+:func:`hexatic_exponent` reads the other KTHNY mark: C_6(r) ~ r^(-eta_6) with eta_6 <= 1/4 in
+the hexatic phase.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from scipy.sparse.csgraph import connected_components
 
 from openactive.analysis.order import voronoi_neighbours
 
-__all__ = ["defect_statistics", "defect_clusters"]
+__all__ = ["ETA6_HEXATIC_MAX", "defect_clusters", "defect_statistics", "hexatic_exponent"]
 
 
 def defect_clusters(z: np.ndarray, i: np.ndarray, j: np.ndarray) -> list[np.ndarray]:
@@ -77,3 +79,35 @@ def defect_statistics(positions: np.ndarray | None = None, box: tuple[float, flo
         else:
             out["other_neutral_clusters"] += 1
     return out
+
+
+#: KTHNY's bound on the hexatic phase's exponent: C_6(r) ~ r^(-eta_6) with eta_6 <= 1/4 (at
+#: the hexatic-liquid transition eta_6 = 1/4); a solid has C_6 -> constant (eta_6 = 0).
+ETA6_HEXATIC_MAX = 0.25
+
+
+def hexatic_exponent(r: np.ndarray, c6: np.ndarray, r_min: float, r_max: float
+                     ) -> dict[str, Any]:
+    """The exponent eta_6 of C_6(r) ~ r^(-eta_6) over ``[r_min, r_max]`` (a least-squares power
+    law, :func:`~openactive.analysis.statistics.power_law_fit`, its error from the residuals),
+    and what it says against KTHNY's bound: ``"solid"`` (eta_6 within 2 errors of 0),
+    ``"hexatic"`` (positive, at most 1/4 within 2 errors), ``"liquid"`` (above 1/4 by more
+    than 2 errors: C_6 decays faster than the hexatic phase allows).
+
+    Args:
+        r: ``(K,)`` distances [length]. c6: ``(K,)`` C_6(r) (|C_6| where complex).
+        r_min, r_max: the fit range [length] (past the first neighbour shells).
+    """
+    from openactive.analysis.statistics import power_law_fit
+
+    fit = power_law_fit(np.asarray(r, dtype=np.float64), np.abs(np.asarray(c6)), lo=r_min,
+                        hi=r_max)
+    eta, err = -fit.exponent, fit.exponent_error
+    if eta <= 2.0 * err:
+        phase = "solid"
+    elif eta - 2.0 * err <= ETA6_HEXATIC_MAX + 1e-12:  # rounding of an exact 1/4
+        phase = "hexatic"
+    else:
+        phase = "liquid"
+    return {"eta_6": eta, "eta_6_error": err, "r_range": list(fit.range),
+            "n_bins": fit.n_points, "phase": phase}

@@ -44,3 +44,16 @@ def test_a_vacancy_is_a_ring_of_defects() -> None:
     assert stats["n_clusters"] >= 1 and 0 < stats["defect_fraction"] < 0.05
     with pytest.raises(ValueError, match="positions and box"):
         defect_statistics(r)
+
+
+def test_the_hexatic_exponent_of_exact_power_laws_and_its_phase() -> None:
+    from openactive.analysis.defects import hexatic_exponent
+
+    r = np.linspace(1.0, 40.0, 200)
+    for eta, phase in ((0.0, "solid"), (0.12, "hexatic"), (0.25, "hexatic"), (0.6, "liquid")):
+        out = hexatic_exponent(r, 0.9 * r**-eta, 3.0, 30.0)
+        assert out["eta_6"] == pytest.approx(eta, abs=1e-12) and out["phase"] == phase
+        assert out["r_range"][0] >= 3.0 and out["r_range"][1] <= 30.0
+    rng = np.random.default_rng(1)  # a noisy solid: eta_6 within two errors of 0
+    noisy = 0.9 * np.exp(0.01 * rng.standard_normal(r.size))
+    assert hexatic_exponent(r, noisy, 3.0, 30.0)["phase"] == "solid"
