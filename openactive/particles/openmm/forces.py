@@ -22,6 +22,20 @@ from openactive.particles.pair_forces import DiskForces
 from openactive.units import strip
 
 
+def _periodic_pair_force(expr: str, parameters: dict[str, float], cutoff: float,
+                         group: int) -> openmm.CustomNonbondedForce:
+    """A ``CustomNonbondedForce`` of ``expr`` with these global parameters, cut off (no long-range
+    correction) at ``cutoff`` under periodic boundaries, in force group ``group``."""
+    force = openmm.CustomNonbondedForce(expr)
+    for name, value in parameters.items():
+        force.addGlobalParameter(name, value)
+    force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
+    force.setCutoffDistance(cutoff)
+    force.setUseLongRangeCorrection(False)
+    force.setForceGroup(group)
+    return force
+
+
 def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.CustomNonbondedForce:
     """OpenMM force of the pair energy ``pair_energy * k * (D - r)^2 Theta(D - r)`` (science §1).
 
@@ -30,15 +44,9 @@ def harmonic_repulsion(D: float, k: float, pair_energy: float = 0.5) -> openmm.C
         k: spring constant [energy / length^2].
         pair_energy: the prefactor c of the per-pair energy (1/2 by default).
     """
-    force = openmm.CustomNonbondedForce("c_pair*k_rep*(D_rep-r)^2*step(D_rep-r)")
-    force.addGlobalParameter("c_pair", pair_energy)
-    force.addGlobalParameter("k_rep", k)
-    force.addGlobalParameter("D_rep", D)
-    force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
-    force.setCutoffDistance(D)
-    force.setUseLongRangeCorrection(False)
-    force.setForceGroup(INTERACTION_GROUP)
-    return force
+    return _periodic_pair_force("c_pair*k_rep*(D_rep-r)^2*step(D_rep-r)",
+                                {"c_pair": pair_energy, "k_rep": k, "D_rep": D}, D,
+                                INTERACTION_GROUP)
 
 
 def pair_active_zforce(f: float, Dprime: float, eps: float) -> openmm.CustomNonbondedForce:
@@ -48,15 +56,8 @@ def pair_active_zforce(f: float, Dprime: float, eps: float) -> openmm.CustomNonb
     ``f sum_nu beta(r) (s_mu - s_nu)`` up to O(eps^2) (in-plane part discarded).
     """
     expr = "(f_pair/eps_z)*step(Dp_pair-r)*(Dp_pair^2/6 - r^2/2 + r^3/(3*Dp_pair))"
-    force = openmm.CustomNonbondedForce(expr)
-    force.addGlobalParameter("f_pair", f)
-    force.addGlobalParameter("eps_z", eps)
-    force.addGlobalParameter("Dp_pair", Dprime)
-    force.setNonbondedMethod(openmm.CustomNonbondedForce.CutoffPeriodic)
-    force.setCutoffDistance(Dprime)
-    force.setUseLongRangeCorrection(False)
-    force.setForceGroup(ACTIVE_GROUP)
-    return force
+    return _periodic_pair_force(expr, {"f_pair": f, "eps_z": eps, "Dp_pair": Dprime}, Dprime,
+                                ACTIVE_GROUP)
 
 
 class FusedDiskForce(DiskForces):
