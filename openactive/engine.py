@@ -82,6 +82,14 @@ class Engine(Protocol):
         """Load :meth:`checkpoint`; a state of another model, N or platform is a
         :class:`~openactive.SimulationError` that says which."""
 
+    def activity(self) -> dict[str, float]:
+        """``{"f": f, "tau": tau}`` in force now (f in the scene's convention, before
+        ``force_prefactor``)."""
+
+    def set_activity(self, *, f: float | None = None, tau: float | None = None) -> None:
+        """Apply a new f and/or tau from the next step on (a ramp, :mod:`openactive.ramp`);
+        an engine that cannot raises :class:`~openactive.SimulationError` saying so."""
+
     def metadata(self) -> dict[str, Any]:
         """What the engine ran under (route, platform, precision, applied f, conventions):
         merged into ``metadata.json``."""

@@ -28,8 +28,9 @@ class Parameter:
     Attributes:
         name: the TOML key.
         kind: ``"int"``, ``"real"``, ``"choice"``, ``"bool"``, ``"text"`` (a non-empty
-            string, e.g. a path) or ``"formats"`` (a list of
-            :data:`FORMATS`).
+            string, e.g. a path), ``"formats"`` (a list of :data:`FORMATS`) or ``"ramp"``
+            (``[[time, value], ...]`` knots, :mod:`openactive.ramp`; ``low``/``low_open``
+            bound the values).
         default: the default (None: unset, e.g. ``D_r`` = 1/(2 tau), or a run length given by
             the other of ``steps`` / ``duration``).
         doc: one line for the key table, with the unit in brackets.
@@ -82,6 +83,11 @@ class Parameter:
             if len(set(out)) != len(out):
                 raise SceneError(f"{label} = {value!r} lists a format twice")
             return [f for f in FORMATS if f in out]
+        if self.kind == "ramp":
+            from openactive.ramp import check_knots
+
+            return check_knots(label, value, -math.inf if self.low is None else self.low,
+                               self.low_open)
         raise AssertionError(self.kind)  # pragma: no cover
 
     @property
@@ -95,6 +101,10 @@ class Parameter:
             return "a path"
         if self.kind == "formats":
             return "subset of " + ", ".join(f"`{f}`" for f in FORMATS)
+        if self.kind == "ramp":
+            bound = "" if self.low is None else f", values {'>' if self.low_open else '>='} " \
+                f"{self.low:g}"
+            return f"`[[t, value], ...]`, t increasing{bound}"
         def num(v: float) -> str:
             return f"{int(v)}" if self.kind == "int" and abs(v) < 1e10 else f"{v:g}"
 
@@ -128,6 +138,21 @@ def dt_key(default: float, why: str) -> Parameter:
 #: Rotational diffusion of the angle models (disks, SPVM): unset = :func:`units.default_D_r`.
 D_R_KEY = key("D_r", "real", None, "rotational diffusion [1/time]; unset = 1/(2 tau) (science §1); "
               "the study's vertex engine used 1/tau", low=0.0)
+def ramp_keys() -> tuple[Parameter, ...]:
+    """``f_ramp``, ``tau_ramp``, ``ramp_shape`` and ``ramp_every``: f and tau in time
+    (:mod:`openactive.ramp`), for the models whose engines take them."""
+    return (
+        key("f_ramp", "ramp", None, "f in time: `[[t, f], ...]` knots [time, energy/length]; "
+            "f = its value at t = 0; unset = constant f", low=0.0),
+        key("tau_ramp", "ramp", None, "tau in time: `[[t, tau], ...]` knots [time] (needs "
+            "`D_r` unset); unset = constant tau", low=0.0, low_open=True),
+        key("ramp_shape", "choice", "linear", "`linear` (between knots) or `steps` (each "
+            "knot's value held until the next)", choices=("linear", "steps")),
+        key("ramp_every", "int", 100, "steps per block of a ramp: each block runs at the "
+            "ramp's value at its start", low=1, high=10**9),
+    )
+
+
 INTEGRATOR_KEY = key("integrator", "choice", "euler", "`euler` (Euler–Maruyama) or `heun` "
                      "(stochastic Heun, second order in the drift)", choices=INTEGRATORS)
 

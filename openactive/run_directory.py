@@ -55,6 +55,7 @@ GSD = "trajectory.gsd"
 GSD_INDEX = "trajectory.gsd.json"
 SNAPSHOT = "snapshot.png"
 STRUCTURE_FACTOR = "structure_factor.png"
+RAMP_FIGURE = "ramp.png"
 ANALYSIS = "analysis"
 STATE_LOG = "state.csv"
 ANALYSIS_SUMMARY = "summary.json"
@@ -64,7 +65,7 @@ ANALYSES = ("structure", "spectrum", "order", "correlation", "dynamics", "timese
 #: The files a run writes at its top level (a fresh run refuses to overwrite any of them
 #: when the directory is not already one of ours).
 OWN_FILES = (SCENE, METADATA, REFERENCE, CHECKPOINT, TOPOLOGY, GSD, GSD_INDEX, SNAPSHOT,
-             STRUCTURE_FACTOR, STATE_LOG)
+             STRUCTURE_FACTOR, STATE_LOG, RAMP_FIGURE)
 #: Segment folders and the suffix of their files.
 SEGMENT_KINDS = {FRAMES: ".npz", TRAJECTORY: ".dcd"}
 _SEGMENT = re.compile(r"^(\d{6})\.(npz|dcd)$")

@@ -24,6 +24,7 @@ import tomli_w
 from openactive import keys as scene_keys
 from openactive import registry, toml
 from openactive.errors import SceneError
+from openactive.ramp import settle_start
 from openactive.units import default_D_r
 
 DEFAULT_STEPS = 1000
@@ -59,6 +60,7 @@ class Scene:
         values["model"] = model
         for name, value in keys.items():
             values[name] = declared[name].check(value)
+        settle_start(values, set(keys))
         _cross_check(values)
         object.__setattr__(self, "_values", values)
         object.__setattr__(self, "_given", {"model", *keys})
@@ -84,6 +86,7 @@ class Scene:
         _refuse_unknown(self._values["model"], {name: value}, declared)
         values = dict(self._values)
         values[name] = declared[name].check(value)
+        settle_start(values, {*self._given, name})
         _cross_check(values)
         object.__setattr__(self, "_values", values)
         self._given.add(name)
@@ -131,6 +134,11 @@ class Scene:
             out["D_r_convention"] = "1/(2 tau)" if self._values["D_r"] is None else "explicit"
         if "pair_energy" in self._values:
             out["pair_energy"] = self.pair_energy
+        from openactive.ramp import Schedule
+
+        schedule = Schedule.of(self)
+        if schedule is not None:
+            out["ramp"] = schedule.describe()
         return out
 
     # ------------------------------------------------------------------------------ IO
@@ -143,7 +151,7 @@ class Scene:
     def resolved(self) -> dict[str, Any]:
         """Every key of the model with its default filled in (what a run directory stores)."""
         out = {k: v for k, v in self._values.items() if v is not None}
-        if "D_r" in self._values:
+        if "D_r" in self._values and self._values.get("tau_ramp") is None:  # else it follows
             out["D_r"] = self.D_r_value
         out["steps"] = self.total_steps
         out.pop("duration", None)

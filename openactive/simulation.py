@@ -34,6 +34,7 @@ from openactive.crystal import mean_distance
 from openactive.engine import Engine, engine_class, engine_key
 from openactive.errors import SceneError, SimulationError
 from openactive.frame import Frame
+from openactive.ramp import Schedule
 from openactive.run_directory import RunDirectory
 from openactive.scene import Scene
 from openactive.trigger import Periodic
@@ -170,6 +171,9 @@ class Simulation:
                             "kernels on the first run on this machine, then loads them from "
                             "its cache)"):
             self.engine = make_engine(scene)
+        self._schedule = Schedule.of(scene)  # f and tau ramps (None: constant)
+        self._applied: dict[str, float] | None = None
+        self._follow_ramp()
         self._warm = False  # the step kernels have run once in this process
         self.directory: RunDirectory | None = None
         self.writers: list[Writer] = []
@@ -244,10 +248,12 @@ class Simulation:
                 while self.engine.step_count < end:
                     now = self.engine.step_count
                     stop = min(end, self._next_stop(now))
+                    self._follow_ramp()
                     with notice_if_slow(self.progress and not self._warm, "compiling the step "
                                         "kernels (first run on this machine only)"):
                         self.engine.run(stop - now)
                     self._warm = True
+                    self._follow_ramp()  # the values in force from this step on, as logged
                     self._steps_run += stop - now
                     frame = self._check(last, stop - now)
                     last = frame.positions
@@ -295,7 +301,21 @@ class Simulation:
                 stops.append(nxt)
         if self.directory is not None:
             stops.append(Periodic(self.scene.checkpoint_every).next_after(now))
+        if self._schedule is not None:
+            change = self._schedule.next_change(now)
+            if change is not None:
+                stops.append(change)
         return min(stops)
+
+    def _follow_ramp(self) -> None:
+        """Give the engine the ramps' values for its current step (:mod:`openactive.ramp`);
+        a function of the step alone, so chunks and resumes do not change a trajectory."""
+        if self._schedule is None:
+            return
+        values = self._schedule.values(self.engine.step_count)
+        if values != self._applied:
+            self.engine.set_activity(**values)
+            self._applied = values
 
     @contextlib.contextmanager
     def _deferred_interrupt(self) -> Iterator[None]:
@@ -427,6 +447,8 @@ class Simulation:
             longer = _run_length(scene, steps, duration)
             sim = cls(longer, progress=progress)
             sim.engine.restore(state)
+            sim._applied = None
+            sim._follow_ramp()
             if longer is not scene and longer.total_steps < sim.engine.step_count:
                 what = "steps" if steps is not None else "duration"
                 raise SimulationError(

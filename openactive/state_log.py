@@ -2,13 +2,15 @@
 HOOMD's ``Table`` for openactive, written to ``DIR/state.csv`` and (with ``gsd`` in
 ``formats``) into each GSD frame's ``log/openactive/`` chunks, where OVITO and freud show them.
 
-Columns: ``step``, ``time`` [time], ``energy`` U [energy], ``Psi_6`` and ``Psi_q0`` (science §4;
-q0 the first Bragg vector of the reference lattice, ``(0, 4 pi / (sqrt(3) a))`` with
-a = Lx / n_x), ``u2`` <u^2> from the reference sites, centre-of-mass drift removed
-[length^2], ``t1_count`` (tissues: the T1 transitions so far; empty otherwise) and
-``steps_per_s`` (wall-clock rate since the previous row; empty on the first). Rows are
-buffered and written at each checkpoint, so ``state.csv`` always matches the checkpoint; on
-resume the rows after it are dropped and the run goes on writing, as for the trajectory.
+Columns: ``step``, ``time`` [time], ``f`` and ``tau`` in force from that step on (the scene's
+values, or its ramps', :mod:`openactive.ramp`; f in the scene's convention), ``energy`` U
+[energy], ``Psi_6`` and ``Psi_q0`` (science §4; q0 the first Bragg vector of the reference
+lattice, ``(0, 4 pi / (sqrt(3) a))`` with a = Lx / n_x), ``u2`` <u^2> from the reference sites,
+centre-of-mass drift removed [length^2], ``t1_count`` (tissues: the T1 transitions so far; empty
+otherwise) and ``steps_per_s`` (wall-clock rate since the previous row; empty on the first).
+Rows are buffered and written at each checkpoint, so ``state.csv`` always matches the
+checkpoint; on resume the rows after it are dropped and the run goes on writing, as for the
+trajectory.
 
 The writer protocol it follows (``openactive.writers.writer``) is the one a custom writer
 implements: ``trigger``, ``write(frame)``, ``flush(segment)`` (False: it owns no trajectory
@@ -31,7 +33,8 @@ from openactive.frame import Frame
 from openactive.run_directory import STATE_LOG, RunDirectory
 from openactive.trigger import Trigger
 
-COLUMNS = ("step", "time", "energy", "Psi_6", "Psi_q0", "u2", "t1_count", "steps_per_s")
+COLUMNS = ("step", "time", "f", "tau", "energy", "Psi_6", "Psi_q0", "u2", "t1_count",
+           "steps_per_s")
 
 
 class StateLog:
@@ -58,7 +61,8 @@ class StateLog:
         """The logged quantities of ``frame`` (the engine's current state)."""
         psi6, _ = hexatic(frame.positions, frame.box)
         u = displacements(frame.positions[None], self.reference)
-        out = {"energy": float(self.engine.energy()), "Psi_6": global_order(psi6),
+        out = {**self.engine.activity(), "energy": float(self.engine.energy()),
+               "Psi_6": global_order(psi6),
                "Psi_q0": global_order(translational(frame.positions, self.q0)),
                "u2": float(mean_u2(u))}
         if hasattr(self.engine, "t1_count"):

@@ -33,7 +33,7 @@ from openactive.analysis import (
     translational,
 )
 from openactive.analysis.statistics import small_q_slope
-from openactive.run_directory import SNAPSHOT, STRUCTURE_FACTOR
+from openactive.run_directory import RAMP_FIGURE, SNAPSHOT, STATE_LOG, STRUCTURE_FACTOR
 from openactive.tissue import cell_sides, new_edges
 
 
@@ -89,6 +89,7 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         "u2": None if u2 is None else float(u2),
         "S_small_q": fit,
         "expected_exponent": _expected_exponent(traj),
+        "ramped": sorted(k for k in ("f_ramp", "tau_ramp") if traj.scene.get(k)),
         "files": [],
     }
     if figures:
@@ -115,6 +116,15 @@ def run_summary(directory: str | os.PathLike, *, max_frames: int | None = None,
         plot_structure_factor_fit(q_rad, S_rad, fit, path=sq, label=traj.model or None,
                                   labels=labels)
         out["files"] = [str(snap), str(sq)]
+        if out["ramped"] and (directory / STATE_LOG).is_file():
+            from openactive.figures.ramp import plot_ramp
+            from openactive.trajectory.state_log import read_state_log
+
+            log = read_state_log(directory)
+            name = "f" if "f_ramp" in out["ramped"] else "tau"
+            plot_ramp(log["time"], log[name], {k: log[k] for k in ("Psi_6", "Psi_q0")},
+                      path=directory / RAMP_FIGURE, name=name, labels=labels)
+            out["files"].append(str(directory / RAMP_FIGURE))
     return out
 
 
@@ -163,6 +173,10 @@ def format_summary(summary: dict) -> str:
     slope, err = fit["slope"], fit["slope_error"]
     lo, hi = fit["q_range"]
     said = verdict(fit, summary.get("expected_exponent"), summary.get("model") or "")
+    if summary.get("ramped"):
+        said = (f"no verdict: {' and '.join(summary['ramped'])} changed the run in time, so "
+                "the frames averaged are not one steady state (state.csv follows the order "
+                "through the ramp)")
     frames = summary["frames"]
     u2 = "n/a" if summary["u2"] is None else f"{summary['u2']:.4g}"
     lines = [

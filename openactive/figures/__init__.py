@@ -6,6 +6,7 @@ from openactive.figures._common import Labels, save
 from openactive.figures.correlations import plot_correlations
 from openactive.figures.dynamics import plot_dynamics, plot_fs, plot_msd, plot_order_timeseries
 from openactive.figures.movie import write_movie
+from openactive.figures.ramp import plot_ramp
 from openactive.figures.snapshots import (
     plot_coordination,
     plot_phase,
@@ -24,6 +25,7 @@ __all__ = [
     "plot_msd",
     "plot_order_timeseries",
     "plot_phase",
+    "plot_ramp",
     "plot_site_changes",
     "plot_snapshots",
     "plot_structure_factor",

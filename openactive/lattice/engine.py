@@ -243,6 +243,15 @@ class LatticeEngine:
                    zeta=scene.zeta, gamma=scene.gamma, T1=scene.T1, T2=scene.T2, dt=scene.dt,
                    seed=scene.seed)
 
+    def activity(self) -> dict[str, float]:
+        """``{"f": f, "tau": tau}`` of this run (f as applied; the lattice takes no ramps)."""
+        return {"f": self._p["f"], "tau": self._p["tau"]}
+
+    def set_activity(self, *, f: float | None = None, tau: float | None = None) -> None:
+        """Refused: the exact update's coefficients hold one f and tau for the whole run."""
+        raise SimulationError("the exact lattice engine takes no ramps of f or tau: its exact "
+                              "update is set up for one f and tau")
+
     def run(self, steps: int) -> None:
         """Advance ``steps`` intervals of ``dt``, each by the exact update (so the realisation
         does not depend on how the steps are grouped into calls)."""

@@ -4,12 +4,15 @@ arrays)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from openactive.crystal import lattice_spacing
 from openactive.errors import SimulationError
 from openactive.particles.model import DiskModel
 from openactive.scene import Scene
+from openactive.units import default_D_r
 
 
 class DiskEngineBase:
@@ -36,6 +39,31 @@ class DiskEngineBase:
             self.set_positions(positions)
         if angles is not None:
             self.set_angles(angles)
+
+    def activity(self) -> dict[str, float]:
+        """``{"f": f, "tau": tau}`` applied now (f in the scene's convention, before
+        ``force_prefactor``): the scene's values, or a ramp's (:mod:`openactive.ramp`)."""
+        return dict(getattr(self, "_activity", None) or {"f": self.scene.f,
+                                                         "tau": self.scene.tau})
+
+    def set_activity(self, *, f: float | None = None, tau: float | None = None) -> None:
+        """Apply f (the scene's convention) and/or tau from the next step on; tau moves
+        D_r = 1/(2 tau) with it (the Scene refuses a tau ramp with an explicit D_r)."""
+        activity = self.activity()
+        changes: dict[str, float] = {}
+        if f is not None:
+            activity["f"] = float(f)
+            changes["f"] = self.scene.force_prefactor * float(f)
+        if tau is not None:
+            activity["tau"] = float(tau)
+            changes["D_r"] = default_D_r(float(tau))
+        self._activity = activity
+        self.model = dataclasses.replace(self.model, **changes)
+        self._apply_activity()
+
+    def _apply_activity(self) -> None:
+        """Hand ``self.model``'s f and D_r to the route's forces and integrator."""
+        raise NotImplementedError
 
     def reference(self) -> np.ndarray:
         """``(N, 2)`` initial positions r_i^0 (the lattice sites, or the relaxed disordered

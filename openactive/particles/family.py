@@ -11,7 +11,7 @@ from typing import Any
 
 from openactive import units
 from openactive.errors import SceneError
-from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, size_keys, tau_key
+from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, ramp_keys, size_keys, tau_key
 from openactive.registry import ModelFamily
 from openactive.theory.disk_response import DISK_MODELS
 
@@ -47,6 +47,7 @@ _KEYS = (
         "reference sites)"),
     key("initial_frame", "int", -1, "the frame of `initial_file` (negative: from the end)",
         low=-(10**9), high=10**9),
+    *ramp_keys(),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
               "pair-activity weight beta (science §1)", low=0.0, high=10.0, low_open=True)

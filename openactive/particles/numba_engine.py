@@ -129,6 +129,14 @@ class NumbaDiskEngine(DiskEngineBase):
             self._xw, self._yw, self._cos, self._sin, nl.start, nl.neighbours, *self.box, m.D,
             m.k, m.pair_energy, self._f_pair, self._f_self, m.Dprime, gx, gy)
 
+    def _apply_activity(self) -> None:
+        m = self.model
+        self._f_self, self._f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
+        self._twin.f_self, self._twin.f_pair = self._f_self, self._f_pair
+        if self._twin.cutoff() != self.neighbour_list.cutoff:  # pABP from or to f = 0
+            self.neighbour_list = _kernels.verlet_list(self.n, self.box, self._twin.cutoff(),
+                                                     self._parallel)
+
     # ---------------------------------------------------------------------------- protocol
     @property
     def step_count(self) -> int:

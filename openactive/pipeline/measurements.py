@@ -75,6 +75,8 @@ def figure_labels(traj, n: int, t_end: float):
     f, prefactor = scene.get("f"), float(scene.get("force_prefactor", 1.0))
     force = "" if f is None else f", f = {float(f):g}" + (
         f" (applied {prefactor * float(f):g})" if prefactor != 1.0 else "")
+    if scene.get("f_ramp"):
+        force = ", f ramped " + r"$\to$".join(f"{float(v):g}" for _, v in scene["f_ramp"])
     return Labels(title=f"{traj.model or 'run'} N = {n}{force}, t = {t_end:g}", length=unit)
 
 

@@ -60,6 +60,12 @@ class Run:
         """The arrays of the measurement ``name`` (``"order"``, ``"correlation"``, ...)."""
         return self.files.analysis(name)
 
+    def state_log(self) -> dict[str, np.ndarray]:
+        """The columns of the run's state log (:func:`openactive.trajectory.read_state_log`)."""
+        from openactive.trajectory import read_state_log
+
+        return read_state_log(self.directory)
+
     def trajectory(self):
         """The run's :class:`openactive.Trajectory`."""
         import openactive

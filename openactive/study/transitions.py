@@ -93,3 +93,27 @@ def both_starts(f: Sequence[float], ordered: Sequence[Sequence[float]],
             how += ("; between the ends the starts split (hysteresis, or coexistence of a "
                     "first-order transition)")
     return {"f": f, "state": states, "split": split, "melting_interval": interval, "how": how}
+
+
+def ramp_crossings(value: Sequence[float], order: Sequence[float], threshold: float = 0.5
+                   ) -> dict[str, float | None]:
+    """Where a ramped run melts and freezes: the ramped parameter at which ``order`` first
+    falls below ``threshold`` while ``value`` rises (``melts_at``), and first comes back above
+    it while ``value`` falls (``freezes_at``), each linearly interpolated between the two rows
+    around the crossing; None where it does not cross on that branch. A loop (melts_at >
+    freezes_at) is the hysteresis of a ramp faster than the transition, or of a first-order
+    transition's metastable states."""
+    x = [float(v) for v in value]
+    y = [float(v) for v in order]
+    out: dict[str, float | None] = {"melts_at": None, "freezes_at": None}
+    for i in range(1, len(x)):
+        rising, falling = x[i] > x[i - 1], x[i] < x[i - 1]
+        if not (rising or falling) and i + 1 < len(x):  # a hold: the branch of what follows
+            rising, falling = x[i + 1] > x[i], x[i + 1] < x[i]
+        down = y[i - 1] >= threshold > y[i]
+        up = y[i - 1] < threshold <= y[i]
+        key = "melts_at" if (rising and down) else "freezes_at" if (falling and up) else None
+        if key is not None and out[key] is None:
+            w = (threshold - y[i - 1]) / (y[i] - y[i - 1])
+            out[key] = x[i - 1] + w * (x[i] - x[i - 1])
+    return out

@@ -12,6 +12,7 @@ draws ahead of the kernel :mod:`openactive.vertex._normals`.
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from typing import TYPE_CHECKING, Any
 
@@ -116,6 +117,8 @@ class VertexEngine(TissueObservables):
             model=model, n_x=n_x, n_y=n_y, f=f, tau=tau, dt=dt, s0=s0, k=k, A0=A0, zeta=zeta,
             t1_threshold=t1_threshold, t1_length=t1_length, D_r=D_r, integrator=integrator,
             remove_mean_force=remove_mean_force, seed=seed)
+        self._base = p  # the parameters a checkpoint is matched against (a ramp moves _p)
+        self._prefactor = 1.0  # force_prefactor of the scene (set by from_scene)
         self._dt = p.dt
         if parallel is not None:
             parallel = checks.boolean("VertexEngine: parallel", parallel)
@@ -172,7 +175,7 @@ class VertexEngine(TissueObservables):
         the engine cannot (e.g. ``n_y = 2``) is a :class:`~openactive.SceneError`.
         """
         try:
-            return cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
+            engine = cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
                        f=scene.force_prefactor * scene.f, tau=scene.tau, dt=scene.dt,
                        s0=scene.s0, k=scene.k, A0=scene.A0, zeta=scene.zeta,
                        t1_threshold=scene.t1_threshold, t1_length=scene.t1_length,
@@ -182,6 +185,8 @@ class VertexEngine(TissueObservables):
             if isinstance(exc, SceneError):
                 raise
             raise SceneError(f"scene rejected by the {scene.model} engine: {exc}") from exc
+        engine._prefactor = scene.force_prefactor
+        return engine
 
     # ------------------------------------------------------------------ description
     def __repr__(self) -> str:
@@ -203,7 +208,25 @@ class VertexEngine(TissueObservables):
     def metadata(self) -> dict[str, Any]:
         """Model conventions for the run metadata (JSON-serialisable,
         :meth:`VertexParameters.metadata`)."""
-        return self._p.metadata()
+        return self._base.metadata()
+
+    def activity(self) -> dict[str, float]:
+        """``{"f": f, "tau": tau}`` applied now (f in the scene's convention, before
+        ``force_prefactor``; :mod:`openactive.ramp`)."""
+        return {"f": self._p.f / self._prefactor, "tau": self._p.tau}
+
+    def set_activity(self, *, f: float | None = None, tau: float | None = None) -> None:
+        """Apply f (the scene's convention) and/or tau from the next step on. jtVM's tensions
+        keep their values and relax to the new N(0, f^2) over tau (their exact OU update at
+        the new f and tau); a tau ramp moves SPVM's D_r = 1/(2 tau) with it."""
+        changes: dict[str, Any] = {}
+        if f is not None:
+            changes["f"] = self._prefactor * float(f)
+        if tau is not None:
+            changes["tau"] = float(tau)
+            changes["D_r"] = None  # the default 1/(2 tau) at the new tau
+        self._p = dataclasses.replace(self._p, **changes)
+        self._fpar, self._ipar = self._p.kernel_vectors(self._mesh.box)
 
     def set_state(self, *, positions: np.ndarray | None = None,
                   angles: np.ndarray | None = None, vertices: np.ndarray | None = None) -> None:
@@ -378,7 +401,7 @@ class VertexEngine(TissueObservables):
         """Everything needed to continue the run bit for bit, as a dict of arrays
         (npz-ready; keys :data:`openactive.vertex.state.STATE_KEYS`)."""
         return _state.to_arrays(
-            model=self._p.model, parameters=self._p.as_dict(), mesh=self._mesh,
+            model=self._p.model, parameters=self._base.as_dict(), mesh=self._mesh,
             tension=self._tension, theta=self._theta, centroids=self._cent,
             centroid_images=self._cent_img, reference=self._reference, step=self._step,
             time=self.time, counters=self._counters, rng=self._rng, t1_key=self._t1_key)
@@ -390,7 +413,7 @@ class VertexEngine(TissueObservables):
             SimulationError: the state is not a vertex checkpoint, is of another model, size
                 or parameters, or holds an invalid mesh (the engine is then unchanged).
         """
-        rng = _state.validate(state, model=self._p.model, parameters=self._p.as_dict(),
+        rng = _state.validate(state, model=self._p.model, parameters=self._base.as_dict(),
                               mesh=self._mesh, tension_shape=self._tension.shape,
                               theta_shape=self._theta.shape)
         m = self._mesh

@@ -11,7 +11,7 @@ from typing import Any
 
 from openactive import units
 from openactive.errors import SceneError
-from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, size_keys, tau_key
+from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, ramp_keys, size_keys, tau_key
 from openactive.registry import ModelFamily
 from openactive.theory.vertex_response import VERTEX_MODELS
 
@@ -28,7 +28,7 @@ _KEYS = (
         "t1_threshold, <= sqrt(A0))", low=0.0, low_open=True),
     key("remove_mean_force", "bool", True, "remove the mean vertex force each step (the "
         "study's engine)"),
-    INTEGRATOR_KEY,
+    INTEGRATOR_KEY, *ramp_keys(),
 )
 
 

@@ -309,6 +309,20 @@ def test_melting(scheduler, outputs):
     assert {"melting.png", "melting_psi6_t.png"} <= {Path(f).name for f in s["figures"]}
 
 
+def test_ramp(scheduler, outputs):
+    """f ramped 0.09 -> 0.2 -> 0.09 (the study's convention, 16 x 16, t = 600): the lattice
+    melts on the way up, between the ends of the ramp, and each crossing is a value the ramp
+    passed through; the state log's f is the ramp's."""
+    s = run("ramp", scheduler, outputs)
+    (seed,) = s["seeds"]
+    melts = seed["Psi_6"]["melts_at"]
+    assert melts is not None and 0.09 < melts < 0.2
+    assert seed["Psi_6"]["freezes_at"] is None or 0.09 <= seed["Psi_6"]["freezes_at"] < melts
+    assert s["Psi_6_melts_at"] == melts and s["Psi_6_melts_at_seeds"] == 1
+    assert s["f_ramp"] == [[0.0, 0.09], [300.0, 0.2], [600.0, 0.09]]
+    assert {Path(f).name for f in s["figures"]} == {"ramp.png"}
+
+
 def test_theory(outputs):
     s = run("theory", None, outputs)
     # exact stationary samples against the exact lattice sums: z-scores of independent frames

@@ -122,6 +122,11 @@ class OpenMMDiskEngine(DiskEngineBase):
         """The route's System and integrator (:mod:`openactive.particles.openmm.system`)."""
         raise NotImplementedError
 
+    def _apply_activity(self) -> None:
+        """The integrator's D_r (a global variable of the program)."""
+        self._claim()  # a stashed checkpoint would otherwise overwrite it when reloaded
+        self.integrator.setGlobalVariableByName("D_r", self.model.D_r)
+
     def _claim(self, fresh: bool = False) -> None:
         """Make this engine the owner of the shared generator (see the class docstring)."""
         owner = OpenMMDiskEngine._owner() if OpenMMDiskEngine._owner is not None else None
@@ -236,6 +241,11 @@ class FusedDiskEngine(OpenMMDiskEngine):
         system, integrator, self._fused = fused_system(self.model)
         return system, integrator
 
+    def _apply_activity(self) -> None:
+        super()._apply_activity()
+        m = self.model
+        self._fused.f_self, self._fused.f_pair = (m.f, 0.0) if m.model == "abp" else (0.0, m.f)
+
     def angles(self) -> np.ndarray:
         return self._xyz()[:, 2].copy()
 
@@ -276,6 +286,13 @@ class KernelDiskEngine(OpenMMDiskEngine):
 
     def _build(self) -> tuple[openmm.System, openmm.CustomIntegrator]:
         return kernel_system(self.model)
+
+    def _apply_activity(self) -> None:
+        super()._apply_activity()
+        if self.model.model == "abp":  # the program's drive f_self (cos theta, sin theta)
+            self.integrator.setGlobalVariableByName("f_self", self.model.f)
+        else:  # the z-route force's global parameter
+            self.context.setParameter("f_pair", self.model.f)
 
     def angles(self) -> np.ndarray:
         return np.array(self.integrator.getPerDofVariableByName("theta"))[:, 2].copy()
