@@ -2,7 +2,7 @@
 
 :mod:`openactive.analysis` is the library (measurements on frames, no files); this package is
 the application that reads a run directory, picks the frames, runs one function per
-measurement (:mod:`openactive.pipeline.measurements`), and writes ``DIR/analysis/``:
+measurement (:mod:`openactive.pipeline.measurements`), and writes ``DIR/analysis/``::
 
     analysis/summary.json          scalars: Psi_6, Psi_q0, q0, |q0|, <u^2>, frames used, the
                                    options (q_max, ...); paths relative to DIR, none absolute
