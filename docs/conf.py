@@ -2,8 +2,8 @@
 
 Build: ``sphinx-build -W --keep-going -b html docs docs/_build/html`` (the ``docs`` extra).
 The scene-key table of ``scenes.md`` is generated at build time from the model families
-(``openactive.registry.key_table``) by the local extension ``_ext/openactive_keys.py``; ``_ext/openactive_docstrings.py`` reads
-the docstrings' ``|q|`` as plain text.
+(``openactive.registry.key_table``) by the local extension ``_ext/openactive_keys.py``;
+``_ext/openactive_docstrings.py`` reads the docstrings' ``|q|`` as plain text.
 """
 
 from __future__ import annotations
