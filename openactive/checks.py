@@ -17,6 +17,8 @@ import numbers
 from collections.abc import Iterable
 from typing import Any
 
+import numpy as np
+
 
 def integer(label: str, value: Any, low: int | None = None, high: int | None = None, *,
             even: bool = False, error: type[Exception] = ValueError) -> int:
@@ -70,6 +72,19 @@ def boolean(label: str, value: Any, *, error: type[Exception] = ValueError) -> b
     if type(value).__name__ == "bool_":  # numpy.bool_
         return bool(value)
     raise error(f"{label} = {value!r} must be true or false")
+
+
+def finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float64 array of ``shape`` with finite entries (else a ValueError that
+    says which: the shape, or the first non-finite entry)."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must be a {shape} array, got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr.reshape(shape[0], -1)).all(axis=1))
+    if bad.size:
+        raise ValueError(f"{name} of particle {int(bad[0])} is not finite "
+                         f"({arr[bad[0]]}); {bad.size} particle(s) affected")
+    return arr
 
 
 def _range_text(label: str, low: float | None, high: float | None, low_open: bool,

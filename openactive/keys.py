@@ -125,6 +125,38 @@ def dt_key(default: float, why: str) -> Parameter:
     return key("dt", "real", default, f"time step [time]; {why}", low=0.0, low_open=True)
 
 
+#: The starts ``initial`` can name besides ``file``, and what each is (one doc for every family).
+STARTS = {"lattice": "perfect triangular crystal, disks",
+          "disordered": "random, then relaxed, disks",
+          "tiling": "the regular hexagonal tiling, tissues"}
+
+
+def initial_keys(*starts: str) -> tuple[Parameter, Parameter, Parameter]:
+    """``initial`` (the first of ``starts`` the default, or ``file``), ``initial_file`` and
+    ``initial_frame``: a start from a frame written before (:mod:`openactive.configuration`);
+    the family's :meth:`~openactive.registry.ModelFamily.cross_check` calls
+    :func:`check_initial`."""
+    every = ", ".join(f"`{s}` ({what})" for s, what in STARTS.items())
+    return (
+        key("initial", "choice", starts[0], f"{every} or `file` (a frame of `initial_file`)",
+            choices=(*starts, "file")),
+        key("initial_file", "text", None, "with `initial = \"file\"`: a run directory or a "
+            ".gsd file to start from (disks: its positions, and angles where it has them; "
+            "tissues: its vertices and cells); its positions (cell centroids) become the "
+            "reference sites"),
+        key("initial_frame", "int", -1, "the frame of `initial_file` (negative: from the end)",
+            low=-(10**9), high=10**9),
+    )
+
+
+def check_initial(values: Any) -> None:
+    """``initial = "file"`` and ``initial_file`` go together (a :class:`SceneError`)."""
+    if (values["initial"] == "file") != (values["initial_file"] is not None):
+        raise SceneError("scene keys 'initial' = \"file\" and 'initial_file' go together: "
+                         f"got initial = {values['initial']!r}, initial_file = "
+                         f"{values['initial_file']!r}")
+
+
 #: Rotational diffusion of the angle models (disks, SPVM): unset = :func:`units.default_D_r`.
 D_R_KEY = key("D_r", "real", None, "rotational diffusion [1/time]; unset = 1/(2 tau) (science §1); "
               "the study's vertex engine used 1/tau", low=0.0)

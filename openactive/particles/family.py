@@ -11,7 +11,16 @@ from typing import Any
 
 from openactive import units
 from openactive.errors import SceneError
-from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, size_keys, tau_key
+from openactive.keys import (
+    D_R_KEY,
+    INTEGRATOR_KEY,
+    check_initial,
+    dt_key,
+    initial_keys,
+    key,
+    size_keys,
+    tau_key,
+)
 from openactive.registry import ModelFamily
 from openactive.theory.disk_response import DISK_MODELS
 
@@ -20,7 +29,6 @@ PLATFORMS = ("CPU", "Reference", "CUDA", "OpenCL", "HIP")
 GPU_PLATFORMS = ("CUDA", "OpenCL", "HIP")
 PRECISIONS = ("single", "mixed", "double")
 ROUTES = ("auto", "fused", "kernel", "numba")
-INITIAL_STATES = ("lattice", "disordered", "file")
 
 _KEYS = (
     *size_keys(4), tau_key(units.TAU_DISKS),
@@ -39,14 +47,7 @@ _KEYS = (
     key("route", "choice", "auto", "`numba` (float64 Numba kernels alone, no OpenMM; default "
         "on CPU), `fused` (float64 Numba pass behind OpenMM's PythonForce; default on "
         "Reference) or `kernel` (OpenMM's own kernels; default on GPUs)", choices=ROUTES),
-    key("initial", "choice", "lattice", "`lattice` (perfect triangular crystal), "
-        "`disordered` (random, then relaxed) or `file` (a frame of `initial_file`)",
-        choices=INITIAL_STATES),
-    key("initial_file", "text", None, "with `initial = \"file\"`: a run directory or a .gsd "
-        "file to start from (its positions, and angles where it has them; they become the "
-        "reference sites)"),
-    key("initial_frame", "int", -1, "the frame of `initial_file` (negative: from the end)",
-        low=-(10**9), high=10**9),
+    *initial_keys("lattice", "disordered"),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
               "pair-activity weight beta (science §1)", low=0.0, high=10.0, low_open=True)
@@ -86,10 +87,7 @@ class DiskFamily(ModelFamily):
         return choose_route(scene)
 
     def cross_check(self, v: Mapping[str, Any]) -> None:
-        if (v["initial"] == "file") != (v["initial_file"] is not None):
-            raise SceneError("scene keys 'initial' = \"file\" and 'initial_file' go together: "
-                             f"got initial = {v['initial']!r}, initial_file = "
-                             f"{v['initial_file']!r}")
+        check_initial(v)
         precision, platform = v["precision"], v["platform"]
         if v["route"] == "numba" and (platform != "CPU" or precision is not None):
             raise SceneError(f"scene key 'route' = 'numba' runs float64 Numba kernels on the "

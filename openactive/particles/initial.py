@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize
 
+from openactive.checks import finite_array
 from openactive.configuration import read_configuration
 from openactive.crystal import lattice_spacing, triangular_lattice
 from openactive.errors import SceneError
@@ -71,15 +72,3 @@ def from_file(scene: Scene, model: DiskModel, rng: np.random.Generator
     return finite_array("initial positions", positions, (model.n, 2)), \
         finite_array("initial angles", angles, (model.n,))
 
-
-def finite_array(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a float64 array of ``shape`` with finite entries (else a ValueError that
-    says which: the shape, or the first non-finite entry)."""
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != shape:
-        raise ValueError(f"{name} must be a {shape} array, got shape {arr.shape}")
-    bad = np.flatnonzero(~np.isfinite(arr.reshape(shape[0], -1)).all(axis=1))
-    if bad.size:
-        raise ValueError(f"{name} of particle {int(bad[0])} is not finite "
-                         f"({arr[bad[0]]}); {bad.size} particle(s) affected")
-    return arr

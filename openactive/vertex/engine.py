@@ -25,7 +25,13 @@ from openactive.units import SHAPE_INDEX, default_D_r
 from openactive.vertex import _checks, _geometry, _step
 from openactive.vertex import state as _state
 from openactive.vertex._normals import NormalBlocks
-from openactive.vertex.mesh import MAX_SIDES, Mesh, describe_check, lattice_spacing
+from openactive.vertex.mesh import (
+    MAX_SIDES,
+    Mesh,
+    describe_check,
+    hexagonal_box,
+    lattice_spacing,
+)
 from openactive.vertex.observables import TissueObservables
 from openactive.vertex.parameters import VertexParameters
 
@@ -60,8 +66,9 @@ class VertexEngine(TissueObservables):
 
     with the tensions (angles) advanced exactly and T1 transitions checked on every step (see
     :mod:`openactive.vertex.dynamics`, :mod:`openactive.vertex.transitions`). The start is the
-    regular hexagonal tiling of :meth:`Mesh.hexagonal` (force-free, rigid for s0 < 3.81);
-    initial tensions are drawn from the stationary N(0, f^2), initial angles uniformly.
+    regular hexagonal tiling of :meth:`Mesh.hexagonal` (force-free, rigid for s0 < 3.81), or
+    a given ``mesh`` (a frame read, :mod:`openactive.configuration`); initial tensions are
+    drawn from the stationary N(0, f^2), initial angles uniformly unless given.
 
     Args:
         model: ``"jtvm"`` (pair-wise) or ``"spvm"`` (particle-wise).
@@ -86,6 +93,14 @@ class VertexEngine(TissueObservables):
         seed: seed of the random stream, an integer >= 0; default 0.
         parallel: use the threaded kernels; None (default) picks them from
             :data:`PARALLEL_MIN_CELLS` cells up (per model). Results do not depend on this choice.
+        mesh: the start, a valid tiling of ``n_x n_y`` cells in the box of :func:`hexagonal_box
+            <openactive.vertex.mesh.hexagonal_box>` (a copy is used); None (default): the
+            hexagonal tiling.
+        centroids: with ``mesh``, ``(N, 2)`` unwrapped centroids [length] that choose each
+            cell centroid's periodic image (the centroids are computed from the vertices and
+            must agree with these to 1e-3 sqrt(A0)); they become the reference sites. None:
+            the images nearest the hexagonal tiling's centres.
+        angles: SPVM only, ``(V,)`` initial vertex angles [rad]; None: uniform.
 
     Raises:
         ValueError: an argument is out of range (the message names it, its value and range).
@@ -111,6 +126,9 @@ class VertexEngine(TissueObservables):
         remove_mean_force: bool = True,
         seed: int = 0,
         parallel: bool | None = None,
+        mesh: Mesh | None = None,
+        centroids: np.ndarray | None = None,
+        angles: np.ndarray | None = None,
     ) -> None:
         self._p = p = VertexParameters(
             model=model, n_x=n_x, n_y=n_y, f=f, tau=tau, dt=dt, s0=s0, k=k, A0=A0, zeta=zeta,
@@ -120,7 +138,10 @@ class VertexEngine(TissueObservables):
         if parallel is not None:
             parallel = checks.boolean("VertexEngine: parallel", parallel)
 
-        self._mesh = Mesh.hexagonal(p.n_x, p.n_y, p.A0)
+        if angles is not None and p.model != "spvm":
+            raise ValueError(f"VertexEngine: the {p.model} model has no vertex angles")
+        self._mesh = (Mesh.hexagonal(p.n_x, p.n_y, p.A0) if mesh is None
+                      else _start_mesh(mesh, p))
         V, N, E = self._mesh.n_vertices, self._mesh.n_cells, self._mesh.n_edges
         if parallel is None:
             parallel = N >= PARALLEL_MIN_CELLS[p.model] and numba.get_num_threads() > 1
@@ -136,7 +157,8 @@ class VertexEngine(TissueObservables):
             self._theta = np.zeros(0)
         else:
             self._tension = np.zeros(0)
-            self._theta = self._rng.uniform(0.0, 2.0 * np.pi, V)
+            self._theta = (self._rng.uniform(0.0, 2.0 * np.pi, V) if angles is None else
+                           checks.finite_array("initial angles", angles, (V,)).copy())
 
         self._fpar, self._ipar = p.kernel_vectors(self._mesh.box)
 
@@ -154,30 +176,48 @@ class VertexEngine(TissueObservables):
         self._saved_step = 0
         self._saved_rng: dict = {}
 
-        # unwrapped centroids start on the triangular lattice (cell i = row * n_x + col)
-        r0, _ = triangular_lattice(p.n_x, p.n_y, lattice_spacing(p.A0))
+        self._mesh.check("VertexEngine: initial tiling")
+        # unwrapped centroids start at the images of the given ones, or nearest the triangular
+        # lattice (cell i = row * n_x + col)
+        if centroids is None:
+            r0, _ = triangular_lattice(p.n_x, p.n_y, lattice_spacing(p.A0))
+        else:
+            r0 = checks.finite_array("initial centroids", centroids, (N, 2))
         _, _, raw = self._mesh.geometry()
         L = np.asarray(self._mesh.box)
         self._cent_img = np.floor((r0 - raw) / L + 0.5).astype(np.int64)
         self._cent = raw + self._cent_img * L
+        if centroids is not None:
+            off = np.hypot(*(self._cent - r0).T)
+            if off.max() > 1e-3 * np.sqrt(p.A0):
+                i = int(np.argmax(off))
+                raise ValueError(f"VertexEngine: the centroid given for cell {i} is "
+                                 f"{off[i]:.3g} from the centroid of its vertices (the "
+                                 "centroids and the mesh are not of the same frame)")
         self._reference = self._cent.copy()
-        self._mesh.check("VertexEngine: initial tiling")
 
     @classmethod
     def from_scene(cls, scene: Scene) -> VertexEngine:
         """The engine of a validated jtVM/SPVM scene.
 
         The applied force amplitude is ``scene.force_prefactor * scene.f``; ``D_r`` is the
-        scene's (1/(2 tau), science §1, filled in when unset). A value the Scene accepts but
-        the engine cannot (e.g. ``n_y = 2``) is a :class:`~openactive.SceneError`.
+        scene's (1/(2 tau), science §1, filled in when unset). With ``initial = "file"`` the
+        start is the frame read (:func:`openactive.vertex.initial.from_file`). A value the
+        Scene accepts but the engine cannot (e.g. ``n_y = 2``) is a
+        :class:`~openactive.SceneError`.
         """
+        start: dict[str, Any] = {}
+        if scene.initial == "file":
+            from openactive.vertex.initial import from_file
+
+            start = from_file(scene)
         try:
             return cls(model=scene.model, n_x=scene.n_x, n_y=scene.n_y,
                        f=scene.force_prefactor * scene.f, tau=scene.tau, dt=scene.dt,
                        s0=scene.s0, k=scene.k, A0=scene.A0, zeta=scene.zeta,
                        t1_threshold=scene.t1_threshold, t1_length=scene.t1_length,
                        D_r=scene.D_r_value, integrator=scene.integrator,
-                       remove_mean_force=scene.remove_mean_force, seed=scene.seed)
+                       remove_mean_force=scene.remove_mean_force, seed=scene.seed, **start)
         except ValueError as exc:
             if isinstance(exc, SceneError):
                 raise
@@ -409,3 +449,19 @@ class VertexEngine(TissueObservables):
         self._counters[2] = int(np.asarray(state["t1_checked_step"])[()])
         self._t1_key = np.uint64(np.asarray(state["t1_key"]).ravel()[0])
         self._rng = rng
+
+
+def _start_mesh(mesh: Mesh, p: VertexParameters) -> Mesh:
+    """A copy of a given start ``mesh``, checked against the parameters' size and box."""
+    if not isinstance(mesh, Mesh):
+        raise ValueError(f"VertexEngine: mesh must be a Mesh, got {type(mesh).__name__}")
+    if mesh.n_cells != p.n_x * p.n_y:
+        raise ValueError(f"VertexEngine: the mesh has {mesh.n_cells} cells; n_x n_y = "
+                         f"{p.n_x * p.n_y}")
+    box = hexagonal_box(p.n_x, p.n_y, p.A0)
+    if mesh.box != box:
+        raise ValueError(f"VertexEngine: the mesh's box is {mesh.box[0]:.17g} x "
+                         f"{mesh.box[1]:.17g}; n_x, n_y and A0 give {box[0]:.17g} x "
+                         f"{box[1]:.17g}")
+    return mesh.copy()
+

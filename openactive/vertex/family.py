@@ -11,7 +11,16 @@ from typing import Any
 
 from openactive import units
 from openactive.errors import SceneError
-from openactive.keys import D_R_KEY, INTEGRATOR_KEY, dt_key, key, size_keys, tau_key
+from openactive.keys import (
+    D_R_KEY,
+    INTEGRATOR_KEY,
+    check_initial,
+    dt_key,
+    initial_keys,
+    key,
+    size_keys,
+    tau_key,
+)
 from openactive.registry import ModelFamily
 from openactive.theory.vertex_response import VERTEX_MODELS
 
@@ -29,12 +38,14 @@ _KEYS = (
     key("remove_mean_force", "bool", True, "remove the mean vertex force each step (the "
         "study's engine)"),
     INTEGRATOR_KEY,
+    *initial_keys("tiling"),
 )
 
 
 class TissueFamily(ModelFamily):
     """``jtvm`` and ``spvm``: N cells of a periodic tiling, started from the regular
-    hexagonal one with A_i = A0, overdamped vertices."""
+    hexagonal one with A_i = A0 or from a frame read (``initial = "file"``, see
+    :func:`openactive.configuration.read_tissue`), overdamped vertices."""
 
     models = VERTEX_MODELS
     label = "vertex tissue"
@@ -50,6 +61,7 @@ class TissueFamily(ModelFamily):
     linear_f_max = 1e-4
 
     def cross_check(self, v: Mapping[str, Any]) -> None:
+        check_initial(v)
         if v["t1_length"] <= v["t1_threshold"]:
             raise SceneError(f"scene key 't1_length' = {v['t1_length']} must exceed "
                              f"'t1_threshold' = {v['t1_threshold']} (else T1s repeat at once)")

@@ -29,6 +29,13 @@ def lattice_spacing(A0: float = 1.0) -> float:
     return float(np.sqrt(2.0 / np.sqrt(3.0) * A0))
 
 
+def hexagonal_box(n_x: int, n_y: int, A0: float = 1.0) -> tuple[float, float]:
+    """The box ``(Lx, Ly) = (n_x a, n_y a sqrt(3)/2)`` [length] of the hexagonal tiling of
+    ``n_x`` x ``n_y`` cells of area ``A0`` (``Lx Ly = N A0``)."""
+    a = lattice_spacing(A0)
+    return float(n_x * a), float(n_y * a * np.sqrt(3.0) / 2.0)
+
+
 def _build_edges(vnbr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Edge list ``(E, 2)`` and ``vedge (V, 3)`` from the neighbour table (edge v-n, v < n)."""
     V = vnbr.shape[0]
@@ -125,7 +132,7 @@ class Mesh:
             raise ValueError(f"Mesh.hexagonal: A0 must be a finite number > 0, got {A0!r}")
         n_x, n_y = int(n_x), int(n_y)
         a = lattice_spacing(A0)
-        Lx, Ly = n_x * a, n_y * a * np.sqrt(3.0) / 2.0
+        Lx, Ly = hexagonal_box(n_x, n_y, A0)
         N = n_x * n_y
 
         def cell(row: int, col: int, drow: int, dhalf: int) -> int:
@@ -166,6 +173,71 @@ class Mesh:
         edges, vedge = _build_edges(vnbr)
         return cls(pos, vnbr, vcell, vedge, cverts, np.full(N, 6, dtype=np.int64), edges,
                    (Lx, Ly))
+
+    @classmethod
+    def from_cells(cls, positions: np.ndarray, cells: np.ndarray,
+                   box: tuple[float, float]) -> Mesh:
+        """The tiling whose cells are ``cells``: the topology tables rebuilt from the cells'
+        vertex lists, as the frames store them (a start from a frame written before).
+
+        At vertex ``v`` of cell ``c`` (anticlockwise ``... p, v, n ...``), ``c`` lies between
+        the neighbours ``n`` and ``p`` going anticlockwise; chaining the three cells of ``v``
+        gives its neighbours and cells in order. Edges are numbered by sorted ends.
+
+        Args:
+            positions: ``(V, 2)`` vertex positions [length].
+            cells: ``(N, W)`` anticlockwise vertex indices per cell, padded with -1 at the end
+                (``W`` <= :data:`MAX_SIDES`, or more columns that are all padding).
+            box: ``(Lx, Ly)`` [length].
+
+        Raises:
+            ValueError: the cells are not the cells of a 3-fold tiling of these vertices
+                (naming the first bad cell or vertex). The geometry is not checked here: call
+                :meth:`check`.
+        """
+        pos = np.asarray(positions, dtype=np.float64)
+        cells = np.asarray(cells)
+        if pos.ndim != 2 or pos.shape[1] != 2:
+            raise ValueError(f"Mesh.from_cells: positions must have shape (V, 2), got "
+                             f"{pos.shape}")
+        if cells.ndim != 2 or cells.shape[0] == 0 or not np.issubdtype(cells.dtype, np.integer):
+            raise ValueError(f"Mesh.from_cells: cells must be an (N, W) integer array, got "
+                             f"{cells.dtype} of shape {cells.shape}")
+        cells = cells.astype(np.int64)
+        V, (N, W) = pos.shape[0], cells.shape
+        valid = cells >= 0
+        sides = valid.sum(axis=1)
+        bad = np.flatnonzero((sides < 3) | (sides > MAX_SIDES)
+                             | np.any(valid[:, 1:] & ~valid[:, :-1], axis=1)
+                             | np.any(cells >= V, axis=1) | np.any(cells < -1, axis=1))
+        if bad.size:
+            c = int(bad[0])
+            raise ValueError(f"Mesh.from_cells: cell {c} lists {cells[c, :sides[c]].tolist()} "
+                             f"(3..{MAX_SIDES} vertices of 0..{V - 1}, then -1 padding)")
+        col = np.arange(W)[None, :]
+        nxt = np.take_along_axis(cells, (col + 1) % sides[:, None], axis=1)[valid]
+        prv = np.take_along_axis(cells, (col - 1) % sides[:, None], axis=1)[valid]
+        vert, cell = cells[valid], np.nonzero(valid)[0]
+        count = np.bincount(vert, minlength=V)
+        if np.any(count != 3):
+            v = int(np.flatnonzero(count != 3)[0])
+            raise ValueError(f"Mesh.from_cells: vertex {v} is a corner of {int(count[v])} "
+                             "cells (every vertex of a tiling is 3-fold)")
+        rows = np.argsort(vert, kind="stable").reshape(V, 3)
+        n3, c3, p3 = nxt[rows], cell[rows], prv[rows]
+        second = np.where(n3[:, 1] == p3[:, 0], 1, 2)
+        order = np.column_stack([np.zeros(V, dtype=np.int64), second, 3 - second])
+        n3, c3, p3 = (np.take_along_axis(a, order, axis=1) for a in (n3, c3, p3))
+        broken = np.flatnonzero(np.any(n3 != np.roll(p3, 1, axis=1), axis=1))
+        if broken.size:
+            v = int(broken[0])
+            raise ValueError(f"Mesh.from_cells: the cells {c3[v].tolist()} of vertex {v} do "
+                             "not close around it (their vertex lists disagree)")
+        ends = np.sort(np.column_stack([np.repeat(np.arange(V), 3), n3.ravel()]), axis=1)
+        edges, vedge = np.unique(ends, axis=0, return_inverse=True)
+        cverts = np.full((N, MAX_SIDES), -1, dtype=np.int64)
+        cverts[:, :min(W, MAX_SIDES)] = cells[:, :MAX_SIDES]
+        return cls(pos, n3, c3, vedge.reshape(V, 3), cverts, sides, edges, box)
 
     def copy(self) -> Mesh:
         """A deep copy."""
