@@ -47,7 +47,8 @@ def test_from_scene_translates_the_scene(model):
     # a value that only the engine refuses is a SceneError too, naming the engine's range
     bad = SimpleNamespace(**{key: getattr(scene, key) for key in (
         "model", "n_x", "f", "force_prefactor", "tau", "dt", "s0", "k", "A0", "zeta",
-        "t1_threshold", "t1_length", "D_r_value", "integrator", "remove_mean_force", "seed")},
+        "t1_threshold", "t1_length", "D_r_value", "integrator", "remove_mean_force", "seed",
+        "initial")},
         n_y=2)
     with pytest.raises(SceneError, match=f"rejected by the {model} engine: VertexEngine: n_y = 2 "
                                          "is out of range; allowed: 4 <= n_y"):
