@@ -37,8 +37,15 @@ from typing import NamedTuple
 import numpy as np
 
 from openactive import toml
-from openactive.errors import SceneError, SimulationError
-from openactive.run_directory import CHECKPOINT, FRAMES, REFERENCE, SCENE, RunDirectory
+from openactive.errors import SceneError
+from openactive.run_directory import (
+    CHECKPOINT,
+    ENGINE_PREFIX,
+    FRAMES,
+    REFERENCE,
+    SCENE,
+    RunDirectory,
+)
 
 __all__ = ["TissueStart", "read_configuration", "read_tissue"]
 
@@ -199,17 +206,14 @@ def _unwrapped(snap, L: np.ndarray) -> np.ndarray:  # noqa: ANN001 - a gsd.hoomd
 def _checkpoint_angles(d: Path, step: int, vertices: np.ndarray,
                        cells: np.ndarray) -> np.ndarray | None:
     """The SPVM vertex angles of the checkpoint of ``d`` where its state is this frame (same
-    step, vertices and cells), else None."""
-    from openactive.writers.checkpoint import read_checkpoint
-
-    if not (d / CHECKPOINT).is_file():
-        return None
+    step, vertices and cells), else None (also where it is missing or unreadable: the angles
+    are then drawn afresh)."""
+    names = ("theta", "step", "vertices", "cell_vertices")
     try:
-        _, state, _ = read_checkpoint(d / CHECKPOINT)
-    except SimulationError:
+        with np.load(d / CHECKPOINT, allow_pickle=False) as data:
+            theta, saved, r, c = (np.asarray(data[ENGINE_PREFIX + n]) for n in names)
+    except Exception:  # noqa: BLE001 - no checkpoint, or not one of ours: no angles
         return None
-    theta = np.asarray(state.get("theta", np.zeros(0)), dtype=np.float64)
-    same = (int(np.asarray(state.get("step", -1))) == step and theta.shape == (len(vertices),)
-            and np.array_equal(state.get("vertices"), vertices)
-            and np.array_equal(state.get("cell_vertices"), cells))
-    return theta.copy() if same else None
+    same = (theta.shape == (len(vertices),) and saved.shape == () and int(saved) == step
+            and np.array_equal(r, vertices) and np.array_equal(c, cells))
+    return np.array(theta, dtype=np.float64) if same else None

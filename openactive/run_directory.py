@@ -48,6 +48,8 @@ SCENE = "scene.toml"
 METADATA = "metadata.json"
 REFERENCE = "reference.npz"
 CHECKPOINT = "checkpoint.npz"
+#: The prefix of the engine's arrays (its ``checkpoint()`` dict) in ``checkpoint.npz``.
+ENGINE_PREFIX = "engine__"
 FRAMES = "frames"
 TRAJECTORY = "trajectory"
 TOPOLOGY = "topology.pdb"

@@ -17,11 +17,11 @@ import tomli_w
 
 from openactive.atomic import atomic_save_npz
 from openactive.errors import SimulationError
+from openactive.run_directory import ENGINE_PREFIX
 
 FORMAT_VERSION = 2
 #: Versions this openactive reads (1: no identity, no ledger).
 READABLE = (1, 2)
-ENGINE_PREFIX = "engine__"
 
 
 def write_checkpoint(path: Path, scene_dict: dict, engine_state: dict[str, np.ndarray],
