@@ -104,6 +104,7 @@ class VertexEngine(TissueObservables):
 
     Raises:
         ValueError: an argument is out of range (the message names it, its value and range).
+        SimulationError: the given ``mesh`` is not a valid tiling (:meth:`Mesh.check`).
     """
 
     def __init__(

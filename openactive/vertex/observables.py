@@ -103,7 +103,8 @@ class TissueObservables:
 
     def reference(self) -> np.ndarray:
         """Initial centroids ``(N, 2)`` [length]: the triangular lattice of spacing
-        ``a = sqrt(2/sqrt(3) A0)`` numbered ``i = row * n_x + col``."""
+        ``a = sqrt(2/sqrt(3) A0)`` numbered ``i = row * n_x + col``, or the centroids of the
+        frame the run started from (``initial = "file"``)."""
         return self._reference.copy()
 
     def vertices(self) -> np.ndarray:

@@ -159,3 +159,19 @@ def test_bad_starts_are_scene_errors_naming_the_key(jtvm, tmp_path) -> None:
                                  initial_file=str(source))
         with pytest.raises(SceneError, match=message):
             openactive.Simulation(scene)
+
+
+def test_the_engine_refuses_a_start_that_does_not_fit() -> None:
+    from openactive.vertex.engine import VertexEngine
+
+    kw = dict(model="jtvm", n_x=6, n_y=6, f=0.1, tau=5.0, dt=0.05)
+    tiling = Mesh.hexagonal(6, 6)
+    with pytest.raises(ValueError, match="the mesh has 24 cells; n_x n_y = 36"):
+        VertexEngine(**kw, mesh=Mesh.hexagonal(6, 4))
+    with pytest.raises(ValueError, match="the jtvm model has no vertex angles"):
+        VertexEngine(**kw, mesh=tiling, angles=np.zeros(72))
+    centres = VertexEngine(**kw).reference()
+    with pytest.raises(ValueError, match="not of the same frame"):
+        VertexEngine(**kw, mesh=tiling, centroids=centres + 0.1)
+    eng = VertexEngine(**kw, mesh=tiling, centroids=centres + np.asarray(tiling.box))
+    np.testing.assert_allclose(eng.reference(), centres + np.asarray(tiling.box), atol=1e-12)
