@@ -41,6 +41,8 @@ class ModelFamily:
         engines: route -> engine class ("module:Class"); route None for a single engine.
         throughput: model -> steps x N per second of one run on one thread (the sweep's cost
             estimate; the machine it was measured on is in the family's module).
+        compile_s: seconds Numba takes to compile the family's kernels on a cold cache (the
+            first run on a machine; ``benchmarks/startup.py``).
         label: what the models are, for the key table ("disks", "vertex tissue").
         length_unit: the unit of length of the figures' axes ("D/2", "sqrt(A0)", "a").
         initial_state: what the run starts from, for messages ("lattice", "tiling").
@@ -53,6 +55,7 @@ class ModelFamily:
     keys: Mapping[str, tuple[Parameter, ...]] = {}
     engines: Mapping[str | None, str] = {}
     throughput: Mapping[str, float] = {}
+    compile_s: float = 0.0
     label: str = ""
     length_unit: str = "length"
     initial_state: str = "lattice"

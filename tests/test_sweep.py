@@ -21,7 +21,7 @@ from openactive import threads
 from openactive.cli import main
 from openactive.pipeline import analyze_run
 from openactive.registry import family
-from openactive.sweep import Sweep, SweepError, SweepSpec
+from openactive.sweep import Sweep, SweepError, SweepSpec, estimate
 
 distributed = pytest.importorskip("distributed")
 
@@ -63,8 +63,10 @@ def test_grid_on_two_workers_results_means_figures_and_skip(tmp_path, scheduler)
     states = Sweep(spec, out).states()
     assert len(states) == 8 and set(states.values()) == {"finished"}
     rows = _read(out / "results.csv")
-    assert [r["name"] for r in rows] == [
-        f"n_x={n}_n_y={n}_f={f}_seed={s}" for n in (8, 12) for f in (0.02, 0.05) for s in (1, 2)]
+    assert [r["name"] for r in rows] == [  # numbers of one key written to one width
+        f"n_x={n}_n_y={n}_f={f}_seed={s}" for n in ("08", "12") for f in (0.02, 0.05)
+        for s in (1, 2)]
+    assert sorted(r["name"] for r in rows) == [r["name"] for r in rows]  # ls is numeric
     assert all(r["status"] == "completed" for r in rows)
     assert {r["threads"] for r in rows} == {str(max(1, threads.available() // 2))}
     assert json.loads((out / "failed.json").read_text()) == []
@@ -204,15 +206,26 @@ seed = [1, 2]
     assert main(["sweep", str(sweep_file), "-o", str(out), "--dry-run"]) == 0
     text = capsys.readouterr().out
     assert text.startswith("10 points")
-    names = [f"f={f}_seed={s}" for f in (0.1, 0.105, 0.11, 0.115, 0.12) for s in (1, 2)]
+    names = [f"f={f}_seed={s}" for f in ("0.100", "0.105", "0.110", "0.115", "0.120")
+             for s in (1, 2)]
     lines = text.splitlines()
+    rate = family("abp").throughput["abp"]
+    # a point's wall time: its steps at the family's throughput, its start, its analysis of
+    # 2000 / 100 + 1 frames of 256 disks with figures (the default)
+    point = 2000 * 256 / rate + estimate.POINT_START_S + estimate.analysis_seconds(
+        256, 21, None, True)
+    assert point > 10 * 2000 * 256 / rate  # a small point is its overheads
     for name in names:
         line = next(x for x in lines if x.startswith(name + " "))
         cols = line.split()
         assert cols[1:5] == ["abp", "256", "2000", f"{2000 * 256:.3g}"]
-        rate = family("abp").throughput["abp"]
-        assert float(cols[5]) == pytest.approx(2000 * 256 / rate, rel=1e-2)
+        assert float(cols[5]) == pytest.approx(point, rel=1e-2)
         assert cols[6] == "new"
+    workers = min(threads.available(), 10)
+    total = estimate.SWEEP_START_S + 10 * point / workers + estimate.SWEEP_TAIL_S
+    assert f"~{total:.3g} s on {workers} workers" in lines[-1]
+    cold = estimate.ANALYSIS_COMPILE_S + family("abp").compile_s
+    assert f"plus ~{cold:.0f} s per worker if this machine's Numba cache is cold" in lines[-1]
     assert not out.exists()
 
 
@@ -224,7 +237,10 @@ def test_ranges_and_names():
     assert spec.grid["n_x"] == [4, 7, 10]
     assert spec.grid["tau"] == [1.0, 1.1, 1.2, 1.3]
     points = spec.points()
-    assert len(points) == 24 and points[0].name == "n_x=4_tau=1.0_noise=stress"
+    assert len(points) == 24 and points[0].name == "n_x=04_tau=1.0_noise=stress"
+    assert [p.name for p in points[::8]] == ["n_x=04_tau=1.0_noise=stress",
+                                              "n_x=07_tau=1.0_noise=stress",
+                                              "n_x=10_tau=1.0_noise=stress"]
     assert points[0].n == 4 * 16 and points[0].error is None
 
 

@@ -81,6 +81,8 @@ class DiskFamily(ModelFamily):
     #: route, the 2-core development machine with the other core free (measured 2026-12-15:
     #: 1.61e7 and 9.25e6), rounded down; GPU platforms and other machines differ
     throughput = {"abp": 1.6e7, "pabp": 9.0e6}
+    #: a first run with an empty Numba cache: 4.9 s against 2.3 s (benchmarks/startup.py)
+    compile_s = 2.6
     #: the crystal's linear response holds up to an applied f ~ 0.04-0.05 (README,
     #: benchmarks/RESULTS.md)
     linear_f_max = 0.05

@@ -18,6 +18,7 @@ sooner: see the sweep section of ``benchmarks/RESULTS.md``). On an existing clus
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 import uuid
@@ -31,9 +32,10 @@ from openactive import threads as _threads
 from openactive.atomic import atomic_write_json
 from openactive.errors import SimulationError
 from openactive.run_directory import RunDirectory
+from openactive.sweep import estimate
 from openactive.sweep import results as _results
 from openactive.sweep.progress import Progress
-from openactive.sweep.spec import Point, SweepSpec
+from openactive.sweep.spec import Point, SweepSpec, parse_point_name, same_value
 
 ROW_FILE = "sweep.json"
 #: How long a run waits for another process's lock on its directory [s].
@@ -161,6 +163,15 @@ def finished_row(directory: str | Path, scene: dict[str, Any]) -> dict[str, Any]
     return stored.get("row")
 
 
+def _duration(seconds: float) -> str:
+    """``seconds`` as s, min or h."""
+    if seconds < 120:
+        return f"{seconds:.3g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"
+
+
 def _wait_until_unlocked(directory: Path, timeout: float) -> None:
     """Wait up to ``timeout`` [s] for another process's lock on the run directory to go (the
     workers of a sweep killed a moment ago may still be exiting); past it, the directory is
@@ -282,13 +293,18 @@ class Sweep:
 
     # ---------------------------------------------------------------------------- dry run
     def dry_run(self) -> str:
-        """The points, their state and estimated cost, as a text table (nothing runs)."""
+        """The points, their state and estimated cost, as a text table (nothing runs): each
+        point's wall time on one core with a warm Numba cache (stepping, engine build,
+        analysis and figures, :mod:`openactive.sweep.estimate`), the sweep's on its workers
+        with the cluster's start and the closing tables, and what a cold cache adds."""
         workers = self.workers or _threads.available()
+        what, figures = self.spec.what, self.spec.figures
         lines = [f"{len(self.points)} points -> {self.output}/"]
         width = max([len(p.name) for p in self.points] + [5])
         lines.append(f"{'point':<{width}}  {'model':<7} {'N':>7} {'steps':>9} "
                      f"{'steps x N':>11} {'est. [s]':>9}  state")
-        total_cost = total_s = 0.0
+        total_cost = 0.0
+        todo = []
         states = self.states()
         for p in self.points:
             state = states[p.name]
@@ -296,15 +312,23 @@ class Sweep:
                 lines.append(f"{p.name:<{width}}  {'-':<7} {'-':>7} {'-':>9} {'-':>11} "
                              f"{'-':>9}  invalid: {p.error}")
                 continue
-            seconds = p.estimated_seconds()
+            seconds = estimate.point_seconds(p, what, figures)
             if state != "finished":
                 total_cost += p.cost
-                total_s += seconds
+                todo.append(p)
             lines.append(f"{p.name:<{width}}  {p.model:<7} {p.n:>7} {p.steps:>9} "
                          f"{p.cost:>11.3g} {seconds:>9.3g}  {state}")
-        lines.append(f"to run: {total_cost:.3g} particle-steps, ~{total_s:.3g} s on one core, "
-                     f"~{total_s / workers:.3g} s on {workers} workers (throughput: each model "
-                     "family's, openactive.registry; analysis not included)")
+        if todo:
+            wall = estimate.sweep_seconds(todo, min(workers, len(todo)), what, figures)
+            cold = estimate.compile_seconds(sorted({p.model for p in todo}))
+            stepping = sum(p.estimated_seconds() for p in todo)
+            lines.append(f"to run: {len(todo)} points, {total_cost:.3g} particle-steps; ~"
+                         f"{_duration(wall)} on {min(workers, len(todo))} workers ("
+                         f"{_duration(stepping)} of it stepping, on one core), plus ~"
+                         f"{cold:.0f} s per worker if this machine's Numba cache is cold (the "
+                         "first run after installing)")
+        else:
+            lines.append("to run: nothing (every point is finished)")
         return "\n".join(lines)
 
     def states(self) -> dict[str, str]:
@@ -312,8 +336,9 @@ class Sweep:
         :meth:`run`), ``"resume"`` (a checkpoint to resume from), ``"new"``, or ``"invalid"``
         (its scene failed validation)."""
         out = {}
+        found = self._renamed()
         for p in self.points:
-            d = self.output / p.name
+            d = found.get(p.name, self.output / p.name)
             if p.scene is None:
                 out[p.name] = "invalid"
             elif finished_row(d, p.scene) is not None:
@@ -332,6 +357,7 @@ class Sweep:
         rows: dict[str, dict[str, Any]] = {}
         todo: list[Point] = []
         skipped: list[str] = []
+        self._adopt_renamed()
         for p in self.points:
             base = self._row(p)
             if p.scene is None:
@@ -339,7 +365,7 @@ class Sweep:
                 continue
             stored = finished_row(self.output / p.name, p.scene)
             if stored is not None:
-                rows[p.name] = stored
+                rows[p.name] = {**stored, "name": p.name, "directory": base["directory"]}
                 skipped.append(p.name)
             else:
                 todo.append(p)
@@ -354,6 +380,41 @@ class Sweep:
         bar.close()
         self.output.mkdir(parents=True, exist_ok=True)
         return self._write([rows[p.name] for p in self.points], skipped)
+
+    def _renamed(self) -> dict[str, Path]:
+        """Point name -> an existing directory of ``output`` named otherwise for the same
+        values (an older version's names, or widths before the grid changed), for the points
+        whose own directory does not exist."""
+        if not self.output.is_dir():
+            return {}
+        missing = {p.name: p for p in self.points if not (self.output / p.name).exists()}
+        if not missing:
+            return {}
+        keys = self.spec.keys
+        out: dict[str, Path] = {}
+        names = {p.name for p in self.points}
+        for d in sorted(self.output.iterdir()):
+            if d.name in names or not d.is_dir():
+                continue
+            texts = parse_point_name(d.name, keys)
+            if texts is None:
+                continue
+            for name, p in missing.items():
+                if name not in out and all(same_value(texts[k], p.params[k]) for k in keys):
+                    out[name] = d
+                    break
+        return out
+
+    def _adopt_renamed(self) -> None:
+        """Rename the directories :meth:`_renamed` finds to their points' names, each under
+        its lock (a directory another process is writing is reported as in use)."""
+        for name, old in self._renamed().items():
+            directory = RunDirectory(old)
+            directory.lock(wait=LOCK_WAIT_S)
+            try:
+                os.rename(old, self.output / name)
+            finally:
+                directory.unlock()
 
     def _row(self, p: Point) -> dict[str, Any]:
         f_convention = (p.scene or {}).get("force_prefactor", 1.0)  # applied f = this x f

@@ -23,7 +23,12 @@ A sweep file is TOML with these tables (nothing else)::
     figures = true               # per-run PNGs in RUN/analysis/ (default true)
 
 Every point is the base scene with its grid values; its run directory is named from those
-values, ``key=value`` joined by ``_`` in the file's order (``f=0.02_seed=1``). Errors in the
+values, ``key=value`` joined by ``_`` in the order of :attr:`SweepSpec.keys`
+(``f=0.02_seed=1``), each key's numbers written to one width (``f=0.10``, ``f=0.15``;
+``n_x=016``, ``n_x=128``) so that the directories list in numeric order. A directory named
+otherwise for the same values (by an older version, or before the grid gained a value that
+changed the widths) is renamed to the current name when the sweep next opens it
+(:func:`parse_point_name`). Errors in the
 file's shape (unknown tables or keys, an empty grid, a value that is not a list or range, a
 grid key that is not a key of the sweep's models) raise :class:`SweepError` before any work;
 a point whose scene is invalid (a value out of range) becomes a failed point with the
@@ -172,23 +177,82 @@ class SweepSpec:
         """Every point, in the order [zip] (slowest) then [grid] keys in the file's order."""
         n_zip = len(next(iter(self.zipped.values()))) if self.zipped else 1
         zip_rows = [{k: v[i] for k, v in self.zipped.items()} for i in range(n_zip)]
+        formats = {k: sortable_formats(v) for k, v in {**self.zipped, **self.grid}.items()}
         out = []
         for zrow in zip_rows:
             for combo in product(*self.grid.values()):
                 params = {**zrow, **dict(zip(self.grid, combo, strict=True))}
-                out.append(_point(self.base, params))
+                out.append(_point(self.base, params, formats))
         return out
 
 
-def point_name(params: Mapping[str, Any]) -> str:
-    """The run-directory name of a point: ``key=value`` joined by ``_``."""
-    return "_".join(f"{k}={_format(v)}" for k, v in params.items())
+def point_name(params: Mapping[str, Any],
+               formats: Mapping[str, Mapping[Any, str]] | None = None) -> str:
+    """The run-directory name of a point: ``key=value`` joined by ``_``, each value as
+    ``formats[key]`` writes it (:func:`sortable_formats`), else as :func:`_format` does."""
+    def text(k: str, v: Any) -> str:
+        table = (formats or {}).get(k, {})
+        key = _value_key(v)
+        return table[key] if key in table else _format(v)
+
+    return "_".join(f"{k}={text(k, v)}" for k, v in params.items())
+
+
+def _value_key(v: Any) -> tuple:
+    return (type(v).__name__, repr(v))
+
+
+def sortable_formats(values: list[Any]) -> dict[tuple, str]:
+    """How each of one key's values is written in directory names so that they sort as
+    numbers: all of one width (integers zero-padded, ``016``, ``128``; reals in fixed point to
+    the decimals the most precise one needs, ``0.100``, ``0.125``). Values that are not all
+    non-negative numbers keep :func:`_format`'s text."""
+    numbers = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    if len(numbers) != len(values) or any(not math.isfinite(v) or v < 0 for v in numbers):
+        return {}
+    if all(isinstance(v, int) for v in numbers):
+        width = max(len(str(v)) for v in numbers)
+        return {_value_key(v): f"{v:0{width}d}" for v in numbers}
+    texts = [_fixed(float(v)) for v in numbers]
+    decimals = max(1, *(len(t.partition(".")[2]) for t in texts))  # a real keeps its point
+    whole = max(len(t.partition(".")[0]) for t in texts)
+    width = whole + 1 + decimals
+    return {_value_key(v): f"{float(v):0{width}.{decimals}f}" for v in numbers}
+
+
+def _fixed(x: float) -> str:
+    """The shortest fixed-point text of ``x`` that reads back as ``x`` (no exponent)."""
+    from decimal import Decimal
+
+    text = format(Decimal(repr(x)), "f")
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def parse_point_name(name: str, keys: list[str]) -> dict[str, str] | None:
+    """``{key: value text}`` of a directory named ``k1=v1_k2=v2...`` for these keys in this
+    order (any number format), or None when the name is not of that shape."""
+    pattern = "_".join(f"{re.escape(k)}=(.+?)" for k in keys)
+    m = re.fullmatch(pattern, name)
+    return None if m is None else dict(zip(keys, m.groups(), strict=True))
+
+
+def same_value(text: str, value: Any) -> bool:
+    """Whether a directory name's ``text`` stands for grid value ``value`` (numbers to 1e-12
+    relative, whatever their format; other values as :func:`_format` writes them)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            x = float(text)
+        except ValueError:
+            return False
+        return abs(x - float(value)) <= 1e-12 * max(1.0, abs(float(value)))
+    return text == _format(value)
 
 
 # ---------------------------------------------------------------------------------- helpers
-def _point(base: dict[str, Any], params: dict[str, Any]) -> Point:
+def _point(base: dict[str, Any], params: dict[str, Any],
+           formats: Mapping[str, Mapping[Any, str]] | None = None) -> Point:
     keys = {**base, **params}
-    name = point_name(params)
+    name = point_name(params, formats)
     try:
         scene = Scene.from_dict(keys)
     except SceneError as exc:
