@@ -1,6 +1,8 @@
-"""Melting located from both sides, as the study located its transitions: pABP and ABP at each
-f from the perfect lattice and from a disordered start (random positions, relaxed: a liquid),
-judged by whether the two starts meet (science §5 "order vs f", "psi_6(t)").
+"""Melting located from both sides, as the study located its transitions: pABP, ABP and jtVM at
+each f from the ordered start (the perfect lattice, the regular tiling) and from a disordered
+one (disks: random positions, relaxed; jtVM: the last frame of a run at f = 0.08, a melted
+tiling, made first), judged by whether the two starts meet (science §5 "order vs f",
+"psi_6(t)").
 
     python examples/melting/run.py --preset small|paper [--paper PART ...] [-o DIR] [--publish]
 
@@ -19,12 +21,18 @@ from pathlib import Path
 import numpy as np
 
 from openactive import study
-from openactive.study.transitions import both_starts
+from openactive.study.transitions import both_starts, liquid_start
 
 HERE = Path(__file__).resolve().parent
 
-MODELS = ("pabp", "abp")
-STARTS = ("lattice", "disordered")
+MODELS = ("pabp", "abp", "jtvm")
+#: each model's (ordered, disordered) start: the part and ``initial`` of its runs
+STARTS = {"pabp": (("pabp", "lattice"), ("pabp", "disordered")),
+          "abp": (("abp", "lattice"), ("abp", "disordered")),
+          "jtvm": (("jtvm", "tiling"), ("jtvm_liquid", "file"))}
+SIDES = ("ordered", "disordered")
+#: jtVM's liquid: the part's scene at this f and length (melted: Psi_6 = 0.13 at 0.08)
+LIQUID = {"f": 0.08, "duration": 2000.0, "seed": 0}
 THRESHOLD = 0.5
 #: Where a defect fraction of 0 is drawn on the log axis.
 DEFECT_FLOOR = 1e-4
@@ -46,34 +54,35 @@ def analyze(parts: dict[str, study.Part], preset: str) -> dict:
     out: dict = {"threshold": THRESHOLD, "models": {}}
     curves: dict = {}
     for model in MODELS:
-        part = parts[model]
-        f = part.values("f")
+        f = parts[STARTS[model][0][0]].values("f")
         points = []
         curves[model] = []
         for x in f:
             point = {"f": x}
-            for start in STARTS:
-                runs = part.select(f=x, initial=start)
+            for start, (name, initial) in zip(SIDES, STARTS[model], strict=True):
+                runs = [r for r in parts[name].select(f=x) if r.scene["initial"] == initial]
                 point[start] = _point(runs)
                 for r in runs:
                     ts = r.analysis("timeseries")
                     curves[model].append((x, start, ts["t"], ts["psi6"], ts["defect_fraction"]))
             points.append(point)
-        sides = both_starts(f, [(p["lattice"]["Psi_6"], p["lattice"]["Psi_6_err"])
+        sides = both_starts(f, [(p["ordered"]["Psi_6"], p["ordered"]["Psi_6_err"])
                                 for p in points],
                             [(p["disordered"]["Psi_6"], p["disordered"]["Psi_6_err"])
                              for p in points], THRESHOLD)
-        first = part.select(f=f[0], initial="lattice")[0]
+        first = parts[STARTS[model][0][0]].select(f=f[0])[0]
         tau_slow = study.linear_response(first).slowest_relaxation_time()
         duration = float(first.metadata["time"])
         out["models"][model] = {
+            "starts": {side: start[1] for side, start in zip(SIDES, STARTS[model],
+                                                            strict=True)},
             "points": points,
             "state": sides["state"],
             "split": sides["split"],
             "melting_interval": sides["melting_interval"],
             "how": sides["how"],
             "melting_interval_one_sided": study.melting_interval(
-                f, [p["lattice"]["Psi_6"] for p in points], THRESHOLD),
+                f, [p["ordered"]["Psi_6"] for p in points], THRESHOLD),
             "tau_slow": tau_slow,
             "duration_over_tau_slow": duration / tau_slow,
         }
@@ -82,7 +91,7 @@ def analyze(parts: dict[str, study.Part], preset: str) -> dict:
 
 
 def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
-    """Per model (columns): Psi_6, Psi_q0 and the defect fraction against f from the lattice
+    """Per model (columns): Psi_6, Psi_q0 and the defect fraction against f from the ordered
     (filled) and the disordered start (open), the supported interval shaded, the f where the
     starts split hatched; and |psi_6|(t) of every run, one colour per f."""
     plt = study.pyplot()
@@ -93,15 +102,14 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         f = [p["f"] for p in m["points"]]
         for row, key in enumerate(("Psi_6", "Psi_q0", "defect_fraction")):
             ax = axes[row, col]
-            for start, style in (("lattice", {"mfc": "C0"}), ("disordered", {"mfc": "none"})):
+            for start, style in (("ordered", {"mfc": "C0"}), ("disordered", {"mfc": "none"})):
                 y = [p[start][key] for p in m["points"]]
                 if key == "defect_fraction":  # none on a log axis: drawn at the floor
                     y = [max(v, DEFECT_FLOOR) for v in y]
                 err = [p[start].get(f"{key}_err") or 0 for p in m["points"]]
-                ax.errorbar(f, y, err, marker="o" if start == "lattice" else "s", ms=5,
-                            color="C0" if start == "lattice" else "C3", capsize=2,
-                            label=f"from the {start} start" if start == "disordered"
-                            else "from the lattice", **style)
+                ax.errorbar(f, y, err, marker="o" if start == "ordered" else "s", ms=5,
+                            color="C0" if start == "ordered" else "C3", capsize=2,
+                            label=f"from the {start} start ({m['starts'][start]})", **style)
             if m["melting_interval"]:
                 ax.axvspan(*m["melting_interval"], color="0.88", zorder=0)
             for s in m["split"]:
@@ -126,7 +134,7 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
         fs = sorted({c[0] for c in arrays["curves"][model]})
         for f, start, t, psi6, _ in arrays["curves"][model]:
             ax.plot(t, psi6, color=f"C{fs.index(f)}", lw=1,
-                    ls="-" if start == "lattice" else "--")
+                    ls="-" if start == "ordered" else "--")
         for k, f in enumerate(fs):
             ax.plot([], [], color=f"C{k}", label=f"f = {f:g}")
         ax.plot([], [], color="k", ls="--", label="from the disordered start")
@@ -137,8 +145,21 @@ def draw(summary: dict, arrays: dict, out: Path) -> list[Path]:
     return paths + study.save_figure(fig, out, "melting_psi6_t.png")
 
 
-SCENE = study.SceneDef(name="melting", parts={m: HERE for m in MODELS}, analyze=analyze,
-                       draw=draw)
+def prepare(part: str, preset: str, root: Path, run: bool) -> dict:
+    """jtVM's disordered side starts from the last frame of a liquid run (``LIQUID``, the
+    part's own scene otherwise), made first under ``root``."""
+    if part != "jtvm_liquid":
+        return {}
+    tables = study.sweep_tables(study.sweep_file(HERE, part, "small" if preset == "smoke"
+                                                 else preset),
+                                study.smoke_override(HERE, part) if preset == "smoke" else None)
+    scene = {k: v for k, v in tables["scene"].items() if k not in ("initial", "duration")}
+    liquid = liquid_start({**scene, **LIQUID}, root / "jtvm_liquid_start", run)
+    return {"scene": {"initial_file": str(liquid)}}
+
+
+SCENE = study.SceneDef(name="melting", parts={p: HERE for p in (*MODELS, "jtvm_liquid")},
+                       analyze=analyze, draw=draw, prepare=prepare)
 
 if __name__ == "__main__":
     study.main(SCENE)

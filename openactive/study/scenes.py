@@ -18,6 +18,7 @@ from openactive.study.output import EXAMPLES, RESULTS_RUNS, json_text, jsonable
 from openactive.study.parts import (
     Part,
     UnfinishedRuns,
+    deep_merge,
     local_client,
     smoke_override,
     sweep_file,
@@ -61,6 +62,9 @@ class SceneDef:
         smoke: part name -> overrides of the small preset's tables for ``--preset smoke``;
             None (default): each part's ``<part>_smoke.toml`` beside its sweep files.
         shares: the scene whose runs (and default output) this one reuses, if any.
+        prepare: ``(part, preset, root, run) -> tables`` merged into the part's sweep tables
+            before it runs (e.g. the path of a start configuration it first makes under
+            ``root`` when ``run``; without ``run`` it only names it); None: nothing.
     """
 
     name: str
@@ -69,6 +73,7 @@ class SceneDef:
     draw: Callable[[dict, dict, Path], list[Path]]
     smoke: dict[str, dict] | None = None
     shares: str | None = None
+    prepare: Callable[[str, str, Path, bool], dict] | None = None
 
     def smoke_override(self, part: str) -> dict[str, Any]:
         """The smoke preset's override of ``part`` (see :attr:`smoke`)."""
@@ -165,8 +170,16 @@ def run_scene(scene: SceneDef, preset: str = "small", out: str | Path | None = N
     def root(p: str) -> Path:
         return Path(out) if out is not None else default_output(scene, p)
 
+    prepared: dict[str, dict] = {}
+
     def override(name: str) -> dict:
-        return scene.smoke_override(name) if presets[name] == "smoke" else {}
+        smoke = scene.smoke_override(name) if presets[name] == "smoke" else {}
+        if scene.prepare is None:
+            return smoke
+        if name not in prepared:
+            prepared[name] = scene.prepare(name, presets[name], root(presets[name]),
+                                           not analyze_only)
+        return deep_merge(smoke, prepared[name])
 
     if analyze_only:
         _check_finished(scene, presets, root, override)

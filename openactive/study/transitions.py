@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 #: The two starts agree within this many combined standard errors ...
@@ -117,3 +118,21 @@ def ramp_crossings(value: Sequence[float], order: Sequence[float], threshold: fl
             w = (threshold - y[i - 1]) / (y[i] - y[i - 1])
             out[key] = x[i - 1] + w * (x[i] - x[i - 1])
     return out
+
+
+def liquid_start(scene: dict[str, Any], directory: str | Path, run: bool = True) -> Path:
+    """A disordered start for the models that have no random one (a tiling): the run of
+    ``scene`` (a liquid: its f above melting) in ``directory``, run or resumed to its end
+    when ``run`` (finished: left as it is). Its last frame is the start of the runs that give
+    it as ``initial_file`` (``initial = "file"``).
+
+    Returns:
+        ``directory``, for ``initial_file``.
+    """
+    directory = Path(directory)
+    if run:
+        import openactive
+
+        with openactive.Simulation.open(directory, openactive.Scene.from_dict(scene)) as sim:
+            sim.run()
+    return directory

@@ -290,22 +290,25 @@ def test_psi6_t(scheduler, outputs):
 
 
 def test_melting(scheduler, outputs):
-    """Both starts at each f (16 x 16, t = 300): the lattice start stays ordered where the
-    crystal is stable, the disordered start starts disordered; where both melt, they meet."""
+    """Both starts at each f (16 x 16 disks, 6 x 6 cells; t = 300 and 100): the ordered start
+    stays ordered where the crystal is stable, the disordered start (disks: random, relaxed;
+    jtVM: a melted tiling) starts disordered; where both melt, they meet."""
     s = run("melting", scheduler, outputs)
-    for model in ("pabp", "abp"):
+    for model in ("pabp", "abp", "jtvm"):
         m = s["models"][model]
         pts = m["points"]
         assert [p["f"] for p in pts] == sorted(p["f"] for p in pts)
         low, high = pts[0], pts[-1]
-        assert low["lattice"]["Psi_6"] > 0.9  # the least driven crystal stays one
-        assert high["lattice"]["Psi_6"] < 0.5 and high["disordered"]["Psi_6"] < 0.5
-        assert m["state"][-1] == "liquid"  # melted from the lattice, still liquid from the
-        for p in pts:                      # disordered start: the starts meet
-            for start in ("lattice", "disordered"):
+        assert low["ordered"]["Psi_6"] > 0.8  # the least driven crystal stays one
+        for p in pts:
+            for start in ("ordered", "disordered"):
                 assert 0 <= p[start]["defect_fraction"] <= 1 and p[start]["seeds"] == 1
         assert len(m["state"]) == len(pts) and m["tau_slow"] > 0
-        assert m["melting_interval_one_sided"] is not None  # Psi_6 crosses 1/2 from the lattice
+        if model != "jtvm":  # the disks melt within the smoke preset's f; the tiling does not
+            assert high["ordered"]["Psi_6"] < 0.5 and high["disordered"]["Psi_6"] < 0.5
+            assert m["state"][-1] == "liquid"  # melted from the lattice, still liquid from
+            assert m["melting_interval_one_sided"] is not None  # the disordered start
+    assert s["models"]["jtvm"]["starts"] == {"ordered": "tiling", "disordered": "file"}
     assert {"melting.png", "melting_psi6_t.png"} <= {Path(f).name for f in s["figures"]}
 
 

@@ -272,3 +272,20 @@ def test_vertex_linear_response_vs_vertex_engine(model):
     u2 = np.array([_engine_tiling_u2(model, 5e-5, seed, 2e4) for seed in range(16)])
     pred = theory.vertex_u2(4, 4, 5e-5, 5.0, model)
     assert abs(u2.mean() / pred - 1) < 0.05, (u2.mean(), u2.std(ddof=1) / np.sqrt(16), pred)
+
+
+def test_slowest_relaxation_time_is_the_shear_wave_of_the_longest_wavelength():
+    """zeta / min eigenvalue of D(q) over the mode grid tends to the continuum shear wave at
+    q_min = 2 pi / L, 4 zeta N / (sqrt(3) (2 pi)^2 mu), with a lattice correction O((q a)^2)
+    that falls as 1/N: 2.3 % at 6 x 6, 0.6 % at 12 x 12, 0.14 % at 24 x 24."""
+    from openactive.theory.vertex_response import VertexLinearResponse
+
+    errors = []
+    for n in (6, 12, 24):
+        lr = VertexLinearResponse(n, n, 0.02, 5.0)
+        mu = lr.elastic_moduli()[1]
+        continuum = 4.0 * n * n / (np.sqrt(3.0) * (2.0 * np.pi) ** 2 * mu)
+        errors.append(lr.slowest_relaxation_time() / continuum - 1.0)
+    assert all(e > 0 for e in errors)  # the lattice's shear wave is softer than the continuum's
+    assert errors[0] < 0.03 and errors[2] < 0.002
+    assert errors[1] / errors[2] == pytest.approx(4.0, rel=0.1)  # O(1/N): 4x per doubling
