@@ -155,7 +155,7 @@ def prepare(part: str, preset: str, root: Path, run: bool) -> dict:
                                 study.smoke_override(HERE, part) if preset == "smoke" else None)
     scene = {k: v for k, v in tables["scene"].items() if k not in ("initial", "duration")}
     liquid = liquid_start({**scene, **LIQUID}, root / "jtvm_liquid_start", run)
-    return {"scene": {"initial_file": str(liquid)}}
+    return {"scene": {"initial": "file", "initial_file": str(liquid)}}
 
 
 SCENE = study.SceneDef(name="melting", parts={p: HERE for p in (*MODELS, "jtvm_liquid")},

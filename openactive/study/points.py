@@ -112,6 +112,19 @@ def correlation_tail(runs: Sequence[Any], fraction: float = 0.5) -> dict[str, An
             "r_range": list(ranges.pop()), "n_frames": len(v), "frames": frames}
 
 
+def u2_correlation_time(run: Any) -> float | None:
+    """The correlation time of the series <u^2>(t) of a solid run [frame intervals], from its
+    linear response (:meth:`~openactive.theory.linear_response._LinearResponse.
+    u2_correlation_time`: every mode's relaxation and noise, no fit). None where the family
+    has none (the exact lattice) or its linear response cannot be built."""
+    try:
+        tau = linear_response(run).u2_correlation_time()
+    except (AttributeError, ValueError, NotImplementedError, np.linalg.LinAlgError):
+        return None
+    scene = _scene(run)
+    return tau / (float(scene["output_every"]) * float(scene["dt"]))
+
+
 def order_point(runs: Sequence[Any]) -> dict[str, Any]:
     """Psi_6, Psi_q0, <u^2> of one grid point over its seeds, with errors
     (:func:`~openactive.study.measures.over_seeds`), the plateau tests of |psi_6|(t) and
@@ -122,8 +135,10 @@ def order_point(runs: Sequence[Any]) -> dict[str, Any]:
     ``steady``: the seeds' combined |psi_6|(t) plateau test holds
     (:func:`~openactive.study.measures.plateau_seeds`) and, for a solid (Psi_6 >=
     :data:`~openactive.study.measures.SOLID_PSI6`), the combined <u^2>(t) test too (<u^2>
-    from the sites: a crystal whose particles keep trading places is not counted steady).
-    Runs analyzed without a steady window give no <u^2>.
+    from the sites: a crystal whose particles keep trading places is not counted steady);
+    None (undecided) where a test's window is too short for its blocks. A solid's <u^2>
+    blocks are at least 3 x :func:`u2_correlation_time` long. Runs analyzed without a steady
+    window give no <u^2>.
     """
     order = [r.analysis("order") for r in runs]
     psi6 = [o["Psi_6"] for o in order]
@@ -134,20 +149,24 @@ def order_point(runs: Sequence[Any]) -> dict[str, Any]:
         out[key], out[f"{key}_err"], out[f"{key}_error"] = s["mean"], s["err"], s["error"]
     out["plateau"] = {"psi_6": [plateau_halves(x) for x in psi6]}
     summaries = [r.summary for r in runs]
+    solid = out["Psi_6"] >= SOLID_PSI6
     if all("steady_window" in s for s in summaries):  # every analyzed run has one
         series = [displacement_series(r) for r in runs]
+        tau = u2_correlation_time(runs[0]) if solid else None
+        out["u2_correlation_time_frames"] = tau
         for key in ("u2", "u2_nearest_site", "hopped_fraction"):
             x = [d[key] for d in series]
-            s = over_seeds([v.mean() for v in x], x[0])
+            s = over_seeds([v.mean() for v in x], x[0], tau=tau)
             out[key], out[f"{key}_err"], out[f"{key}_error"] = s["mean"], s["err"], s["error"]
             if key != "hopped_fraction":
-                out["plateau"][key] = [plateau_halves(v) for v in x]
+                out["plateau"][key] = [plateau_halves(v, tau=tau) for v in x]
     out["plateau_over_seeds"] = {k: plateau_seeds(v) for k, v in out["plateau"].items()}
     # a liquid's <u^2> from the lattice sites grows without bound: its plateau is not asked for
-    solid = out["Psi_6"] >= SOLID_PSI6
     combined = out["plateau_over_seeds"]
-    out["steady"] = combined["psi_6"]["steady"] and (
-        not solid or "u2" not in combined or combined["u2"]["steady"])
+    tests = [combined["psi_6"]["steady"]]
+    if solid and "u2" in combined:
+        tests.append(combined["u2"]["steady"])
+    out["steady"] = False if False in tests else (None if None in tests else True)
     q0 = [np.asarray(s["q0"], dtype=np.float64) for s in summaries]
     out["q0_sq"] = float(np.mean([q @ q for q in q0]))
     out["defect_fraction"] = float(np.mean([s["defect_fraction"] for s in summaries]))

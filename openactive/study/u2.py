@@ -31,21 +31,27 @@ def u2_law(N: Sequence[float], u2: Sequence[float], err: Sequence[float], q0_sq:
         ``N_range``; ``u2_inf`` and ``C_f`` with errors (sqrt(1 / sum w), sqrt(1 / sum w x^2),
         x = log sqrt(N)) and chi^2/dof; ``eta``; the affine law's ``C_f_affine`` (error from
         the weighted covariance, 2 sizes or more), ``affine_offset``, ``affine_chi2_dof`` (K -
-        2 degrees of freedom, NaN for 2 sizes), ``eta_affine``; ``q0_sq``; ``preferred``.
+        2 degrees of freedom, NaN for 2 sizes), ``eta_affine``; ``q0_sq``; ``preferred``;
+        ``weighted`` (False where a size has no error: the fits are then unweighted and
+        their errors and chi^2 NaN).
     """
     from openactive.analysis import u2_fit
 
-    N, u2, err = (np.asarray(v, dtype=np.float64) for v in (N, u2, err))
-    fit = u2_fit(N, u2, q0=math.sqrt(q0_sq), sigma=err)
-    w = 1.0 / err**2
+    N, u2, err = (np.asarray([math.nan if x is None else x for x in v], dtype=np.float64)
+                  for v in (N, u2, err))
+    weighted = bool(np.all(np.isfinite(err) & (err > 0)))
+    fit = u2_fit(N, u2, q0=math.sqrt(q0_sq), sigma=err if weighted else None)
+    # a size without an error (one seed, a window shorter than its blocks): unweighted fits,
+    # and no errors from weights that do not exist
+    w = 1.0 / err**2 if weighted else np.full(N.size, math.nan)
     x = np.log(np.sqrt(N))
     dof = max(N.size - 1, 1)
     # the affine law b + C log sqrt(N): C is the growth rate whatever the size-independent
     # offset (short-wavelength modes, science §3's "C^f log(L/a)" holds up to a constant)
     design = np.column_stack([np.ones_like(x), x])
     # the weighted covariance (from the errors alone) needs 2 sizes; chi^2/dof needs 3
-    cov = np.linalg.inv(design.T @ (w[:, None] * design)) if N.size >= 2 else np.full((2, 2),
-                                                                                     np.nan)
+    cov = (np.linalg.inv(design.T @ (w[:, None] * design)) if N.size >= 2 and weighted
+           else np.full((2, 2), np.nan))
     affine_err = float(np.sqrt(cov[1, 1]))
     return {
         "N_range": [int(N.min()), int(N.max())],
@@ -60,6 +66,7 @@ def u2_law(N: Sequence[float], u2: Sequence[float], err: Sequence[float], q0_sq:
         "affine_chi2_dof": fit.affine_residual / (N.size - 2) if N.size > 2 else math.nan,
         "eta_affine": q0_sq * fit.slope / 2.0, "eta_affine_err": q0_sq * affine_err / 2.0,
         "q0_sq": q0_sq, "preferred": fit.preferred,
+        "weighted": weighted,
     }
 
 

@@ -168,11 +168,6 @@ class DiskLinearResponse(_LinearResponse):
         return stationary_covariance(self.dynamical_matrix(q), self._noise(q), self.D_r,
                                      self.zeta)
 
-    def slowest_relaxation_time(self) -> float:
-        """``zeta / min_{q != 0} eigenvalue of D(q)`` [time]: the relaxation time of the
-        slowest displacement mode (a transverse mode at q_min = 2 pi / L; it grows as L^2)."""
-        return float(1.0 / self._modal()[0].min())
-
     def u2_at(self, t: float | np.ndarray) -> np.ndarray:
         """``<u^2>(t)`` [length^2] of a crystal started on its lattice sites (u = 0) with its
         orientations already random (science §1's initial state), at times ``t`` [time] >= 0:

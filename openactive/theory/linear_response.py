@@ -178,6 +178,45 @@ class _LinearResponse:
     def _mode_covariance(self, q: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def _modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """``(rate, noise, weight, nu)`` of every eigenmode of D(q) at the grid's q != 0
+        (subclasses provide ``mode_terms`` and ``zeta``): its relaxation rate lambda / zeta
+        [1/time], the OU noise on its amplitude ``v^+ C v / zeta^2``, its weight in the
+        observed displacement (``|G v|^2``, 1 where the modes are the displacements), and
+        the noise's rate nu. Cross-correlations between eigenmodes are left out."""
+        q = self._q.reshape(-1, 2)[1:]
+        D, C, nu, G = self.mode_terms(q)
+        lam, V = np.linalg.eigh(D)
+        noise = np.real(np.einsum("...ik,...ij,...jk->...k", V.conj(), C, V)) / self.zeta**2
+        weight = (np.ones_like(lam) if G is None
+                  else np.sum(np.abs(G @ V) ** 2, axis=-2))
+        return lam / self.zeta, noise, weight, float(nu)
+
+    def slowest_relaxation_time(self) -> float:
+        """``zeta / min_{q != 0} eigenvalue of D(q)`` [time]: the relaxation time of the
+        slowest mode (a shear wave at q_min = 2 pi / L; it grows as L^2)."""
+        return float(1.0 / self._modes()[0].min())
+
+    def u2_correlation_time(self) -> float:
+        """Integrated autocorrelation time of the series <u^2>(t) in the steady state [time].
+
+        Each eigenmode is an OU-driven linear mode, ``dx/dt = -G x + xi``,
+        ``<xi(t) xi(0)> = c e^{-nu |t|}``, with stationary correlation
+        ``C(t) = c (G e^{-nu t} - nu e^{-G t}) / (G (G^2 - nu^2))``; <u^2> sums the modes'
+        ``|x|^2`` with their weights w, so (Isserlis) its autocovariance is
+        ``sum w^2 C(t)^2`` and ``tau = sum w^2 int_0^inf C^2 dt / sum w^2 C(0)^2``, with
+        ``int C^2 = c^2 [G^2/(2 nu) + nu^2/(2 G) - 2 G nu/(G + nu)] / (G^2 (G^2 - nu^2)^2)``.
+        The slow modes weigh in where the noise reaches them (ABP's force noise: tau grows
+        with the slowest relaxation time; pABP's, which vanishes as q -> 0: it does not)."""
+        G, c, w, nu = self._modes()
+        keep = G > 0
+        G, c, w = G[keep], c[keep], w[keep]
+        G = np.where(np.abs(G - nu) < 1e-9 * nu, G * (1 + 1e-6), G)  # the removable G = nu
+        c0 = c / (G * (G + nu))
+        integral = c**2 * (G**2 / (2 * nu) + nu**2 / (2 * G) - 2 * G * nu / (G + nu)) / (
+            G**2 * (G**2 - nu**2) ** 2)
+        return float(np.sum(w**2 * integral) / np.sum(w**2 * c0**2))
+
     @property
     def n_x(self) -> int:
         return self._n_x

@@ -251,14 +251,6 @@ class VertexLinearResponse(_LinearResponse):
         G = self.centroid_map(q)
         return G @ self.vertex_covariance(q) @ np.conj(np.swapaxes(G, -1, -2))
 
-    def slowest_relaxation_time(self) -> float:
-        """``zeta / min_{q != 0} eigenvalue of D(q)`` [time] over the tiling's mode grid: the
-        relaxation time of its slowest displacement mode (a shear wave at q_min = 2 pi / L,
-        ``~ 4 zeta N / (sqrt(3) (2 pi)^2 mu)`` for a square-ish tiling)."""
-        q = self._q.reshape(-1, 2)[1:]
-        lam = np.linalg.eigvalsh(self.dynamical_matrix(q))
-        return float(self.zeta / lam.min())
-
     def elastic_moduli(self, q: float = 1e-4) -> tuple[float, float]:
         """``(B, mu)`` [energy/area] from the acoustic eigenvalues at small |q| along x
         (``lambda = A0 K q^2 / 2`` for the two vertices per cell)."""

@@ -21,7 +21,7 @@ def blocks_of(x: np.ndarray, n: int) -> np.ndarray:
 
 
 def test_block_mean_is_the_error_of_five_equal_blocks():
-    x = np.arange(50.0) ** 2
+    x = np.random.default_rng(8).standard_normal(50) ** 2  # uncorrelated: tau_int ~ 1/2
     mean, err = study.block_mean(x)
     b = blocks_of(x, 5)
     assert mean == pytest.approx(x.mean(), rel=1e-15)
@@ -31,6 +31,51 @@ def test_block_mean_is_the_error_of_five_equal_blocks():
     mean, err = study.block_mean(y)
     assert mean == pytest.approx(y.mean(), rel=1e-15)
     assert err == pytest.approx(b.std(ddof=1) / math.sqrt(5), rel=1e-13)
+
+
+def ar1(n: int, rho: float, seed: int) -> np.ndarray:
+    """An AR(1) series x_t = rho x_{t-1} + noise: tau_int = (1 + rho) / (2 (1 - rho))."""
+    rng = np.random.default_rng(seed)
+    x = np.empty(n)
+    x[0] = rng.standard_normal() / math.sqrt(1 - rho**2)
+    for t in range(1, n):
+        x[t] = rho * x[t - 1] + rng.standard_normal()
+    return x
+
+
+def test_blocks_are_at_least_three_correlation_times():
+    """Blocks of n / 5 samples are independent only if they span several correlation times:
+    an AR(1) series with tau_int = 9.5 (rho = 0.9) has T = tau_int - 1/2 = 9; 50 000 samples
+    (~5000 T, where Sokal's window is good to ~10 %) keep 5 blocks of 10 000. 100 samples (~10 T)
+    are too short for its own estimate (it comes out well below 9): a known T makes the blocks
+    long enough."""
+    long = ar1(50_000, 0.9, seed=3)
+    length, T = study.measures.block_length(50_000, long)
+    assert T == pytest.approx(9.0, rel=0.15) and length == 10_000
+    x = ar1(100, 0.9, seed=3)
+    assert study.measures.block_length(100, x)[1] < 9.0 / 2
+    # a known correlation time: tau = 12 samples gives blocks of 36, two of them in 100 ...
+    mean, err = study.block_mean(x, tau=12.0)
+    b = x[100 - 72:].reshape(2, 36).mean(axis=1)  # the newest 2 x 36 samples
+    assert err == pytest.approx(b.std(ddof=1) / math.sqrt(2), rel=1e-12)
+    # ... and tau = 20 (blocks of 60) leaves one block: no error
+    assert math.isnan(study.block_mean(x, tau=20.0)[1])
+    # white noise keeps five equal blocks whatever a short tau says
+    w = np.random.default_rng(1).standard_normal(100)
+    assert study.measures.block_length(100, w, tau=1.0)[0] == 20
+
+
+def test_a_window_shorter_than_its_blocks_is_undecided():
+    """The plateau test needs two blocks of >= 3 correlation times per half: with a known tau
+    of 10 samples a window of 120 passes or fails; of 40, it is undecided, and so is the grid
+    point whose seeds include it."""
+    x = ar1(200, 0.5, seed=2)
+    decided = study.plateau_halves(x[:120], tau=10.0)
+    assert decided["steady"] in (True, False) and decided["block_length"] == 30
+    short = study.plateau_halves(x[:40], tau=10.0)
+    assert short["steady"] is None and math.isnan(short["difference_sigmas"])
+    assert short["tau_int"] == 10.0 and short["block_length"] == 30
+    assert study.plateau_seeds([decided, short])["steady"] is None
 
 
 def test_block_mean_of_too_short_a_series_has_no_error():
@@ -113,7 +158,7 @@ def test_over_seeds_uses_the_seeds_or_the_one_series_blocks():
     series = np.arange(20.0)
     one = study.over_seeds([9.5], series)
     assert one["mean"] == 9.5 and one["err"] == pytest.approx(study.block_mean(series)[1])
-    assert one["error"].startswith("block error (5 blocks")
+    assert one["error"].startswith("block error (up to 5 blocks")
 
 
 def test_power_law_over_a_range():

@@ -151,3 +151,53 @@ def test_lattice_of_a_response(response, a):
     assert np.allclose(n, np.rint(n), atol=1e-9)
     for G in (i * b[0] + j * b[1] for i in (-1, 0, 1) for j in (-1, 0, 1)):
         assert np.all(np.linalg.norm(q, axis=1) <= np.linalg.norm(q + G, axis=1) + 1e-9)
+
+
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_u2_correlation_time_is_that_of_the_modes_simulated_exactly(model):
+    """The integrated autocorrelation time of <u^2>(t) from the closed form, against the modes
+    themselves simulated exactly (each eigenmode of D(q) with its OU noise: the pair (x, xi)
+    advanced by its exact linear map and Gaussian increment, no time-step error) and
+    Sokal's estimate of the simulated series, 20 000 samples at tau / 4 apart (~5000 tau):
+    its relative standard error is about sqrt(2 (2 M + 1) / n) ~ 6 % for Sokal's window
+    M ~ 5 tau_int = 20 samples, so 20 % is 3 sigma."""
+    from openactive.analysis.statistics import integrated_autocorrelation_time
+    from openactive.theory.disk_response import DiskLinearResponse
+
+    lr = DiskLinearResponse(4, 4, 0.05, 2.0, model)
+    tau = lr.u2_correlation_time()
+    modes = lr._modes()
+    G, c, w, nu = (
+        *(np.ravel(x) for x in modes[:3]), modes[3])
+    h = tau / 4.0
+    # exact map of (x, xi): x' = -G x + xi, xi' = -nu xi + noise, stationary covariance S
+    eG, enu = np.exp(-G * h), np.exp(-nu * h)
+    b = (enu - eG) / (G - nu)
+    S = np.stack([np.stack([c / (G * (G + nu)), c / (G + nu)], -1),
+                  np.stack([c / (G + nu), c], -1)], -2)
+    M = np.zeros_like(S)
+    M[..., 0, 0], M[..., 0, 1], M[..., 1, 1] = eG, b, enu
+    Q = S - M @ S @ np.swapaxes(M, -1, -2)
+    L = np.linalg.cholesky(Q + 1e-300 * np.eye(2))
+    rng = np.random.default_rng(11)
+    state = np.einsum("kij,kj->ki", np.linalg.cholesky(S), rng.standard_normal(G.shape + (2,)))
+    series = np.empty(20_000)
+    for t in range(series.size):
+        state = np.einsum("kij,kj->ki", M, state) + np.einsum(
+            "kij,kj->ki", L, rng.standard_normal(G.shape + (2,)))
+        series[t] = np.sum(w * state[:, 0] ** 2)
+    measured = integrated_autocorrelation_time(series) * h
+    assert measured == pytest.approx(tau, rel=0.2)
+
+
+def test_u2_correlation_time_of_abp_grows_with_n_and_of_pabp_does_not():
+    """ABP's force noise drives the slow shear waves, whose relaxation time grows as N: the
+    <u^2> series' correlation time grows with them; pABP's noise vanishes as q -> 0 and its
+    time stays at the noise's own (~1/D_r = 2 tau)."""
+    from openactive.theory.disk_response import DiskLinearResponse
+
+    abp = [DiskLinearResponse(n, n, 0.05, 25.0, "abp").u2_correlation_time() for n in (16, 64)]
+    pabp = [DiskLinearResponse(n, n, 0.05, 25.0, "pabp").u2_correlation_time()
+            for n in (16, 64)]
+    assert abp[1] > 3 * abp[0]
+    assert pabp[1] == pytest.approx(pabp[0], rel=0.05) and pabp[0] < 50.0
