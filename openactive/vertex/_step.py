@@ -223,11 +223,13 @@ def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_
     status[0] = OK
     status[1] = 0
     status[2] = -1
+    # _cells_chunk's ``track`` is passed as np.bool_: a literal True/False would compile a
+    # specialisation for each (a second of a cold start)
     for s in range(n_steps + 1):
         # geometry at the current positions, centroid tracking, validity, short edges
         for t in prange(nc):
             _cells_chunk(t, N, pos, cell_verts, cell_nv, fpar, area, perim, cent, cent_img,
-                         True, cbad, cfirst, cshort)
+                         np.bool_(True), cbad, cfirst, cshort)
         if _any(cbad):
             status[0] = ERR_AREA
             status[1] = s
@@ -245,7 +247,7 @@ def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_
             if counters[0] > done:
                 for t in prange(nc):
                     _cells_chunk(t, N, pos, cell_verts, cell_nv, fpar, area, perim, cent,
-                                 cent_img, True, cbad, cfirst, cshort)
+                                 cent_img, np.bool_(True), cbad, cfirst, cshort)
                 if _any(cbad):
                     status[0] = ERR_AREA
                     status[1] = s
@@ -275,7 +277,7 @@ def _run_steps_body(pos, pos_tmp, vnbr, vcell, vedge, cell_verts, cell_nv, edge_
                                   tension, theta, noise, s)
             for t in prange(nc):
                 _cells_chunk(t, N, pos_tmp, cell_verts, cell_nv, fpar, area, perim, cent,
-                             cent_img, False, cbad, cfirst, cshort)
+                             cent_img, np.bool_(False), cbad, cfirst, cshort)
             if _any(cbad):
                 status[0] = ERR_AREA
                 status[1] = s

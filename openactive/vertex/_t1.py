@@ -76,8 +76,12 @@ def t1(e, pos, vnbr, vcell, vedge, cell_verts, cell_nv, edge_verts, tension, fpa
     e_aa2 = vedge[a, (ja + 2) % 3]
     e_bb1 = vedge[b, (jb + 1) % 3]
     e_bb2 = vedge[b, (jb + 2) % 3]
-    # copies for the undo
-    old_pos = pos[np.array([a, b])].copy()
+    # copies for the undo (element by element: whole-row copies and fancy indexing compile
+    # Numba's shape-mismatch error paths, seconds of a cold start)
+    old_ax = pos[a, 0]
+    old_ay = pos[a, 1]
+    old_bx = pos[b, 0]
+    old_by = pos[b, 1]
     old_rows = np.empty((4, 3, 3), np.int64)  # (a, b, a2, b2) x (vnbr, vcell, vedge)
     for k, v in enumerate((a, b, a2, b2)):
         for j in range(3):
@@ -85,11 +89,21 @@ def t1(e, pos, vnbr, vcell, vedge, cell_verts, cell_nv, edge_verts, tension, fpa
             old_rows[k, 1, j] = vcell[v, j]
             old_rows[k, 2, j] = vedge[v, j]
     old_edges = np.empty((2, 2), np.int64)
-    old_edges[0] = edge_verts[e_aa2]
-    old_edges[1] = edge_verts[e_bb2]
-    cells = np.array([P, R, Qa, Qb])
-    old_cells = cell_verts[cells].copy()
-    old_nv = cell_nv[cells].copy()
+    for j in range(2):
+        old_edges[0, j] = edge_verts[e_aa2, j]
+        old_edges[1, j] = edge_verts[e_bb2, j]
+    cells = np.empty(4, np.int64)
+    cells[0] = P
+    cells[1] = R
+    cells[2] = Qa
+    cells[3] = Qb
+    width = cell_verts.shape[1]
+    old_cells = np.empty((4, width), np.int64)
+    old_nv = np.empty(4, np.int64)
+    for k in range(4):
+        for m in range(width):
+            old_cells[k, m] = cell_verts[cells[k], m]
+        old_nv[k] = cell_nv[cells[k]]
 
     # geometry, relative to a
     Lx = fpar[F_LX]
@@ -168,17 +182,21 @@ def t1(e, pos, vnbr, vcell, vedge, cell_verts, cell_nv, edge_verts, tension, fpa
             ok = False
             break
     if not ok:
-        pos[a] = old_pos[0]
-        pos[b] = old_pos[1]
+        pos[a, 0] = old_ax
+        pos[a, 1] = old_ay
+        pos[b, 0] = old_bx
+        pos[b, 1] = old_by
         for k, v in enumerate((a, b, a2, b2)):
             for j in range(3):
                 vnbr[v, j] = old_rows[k, 0, j]
                 vcell[v, j] = old_rows[k, 1, j]
                 vedge[v, j] = old_rows[k, 2, j]
-        edge_verts[e_aa2] = old_edges[0]
-        edge_verts[e_bb2] = old_edges[1]
+        for j in range(2):
+            edge_verts[e_aa2, j] = old_edges[0, j]
+            edge_verts[e_bb2, j] = old_edges[1, j]
         for k in range(4):
-            cell_verts[cells[k]] = old_cells[k]
+            for m in range(width):
+                cell_verts[cells[k], m] = old_cells[k, m]
             cell_nv[cells[k]] = old_nv[k]
         return 0
     if model == MODEL_JTVM:
