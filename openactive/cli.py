@@ -144,11 +144,13 @@ def parser() -> argparse.ArgumentParser:
                        "and its figures (snapshot.png, structure_factor.png)")
     analyze = sub.add_parser("analyze", help="measure S(q), order, correlations, MSD of a run")
     analyze.add_argument("directory")
-    from openactive.pipeline.run import DEFAULT_WHAT, WHAT
+    # openactive.pipeline.WHAT and DEFAULT_WHAT, named here without importing the analysis
+    # stack (pyfftw, finufft, Numba's kernels) into every command
+    from openactive.run_directory import ANALYSES
 
     analyze.add_argument("--what", nargs="+", default=None, metavar="WHAT",
-                         help=f"measurements, any of: {', '.join(WHAT)} (default: "
-                         f"{', '.join(DEFAULT_WHAT)}; the movie only when asked for)")
+                         help=f"measurements, any of: {', '.join((*ANALYSES, 'movie'))} "
+                         f"(default: {', '.join(ANALYSES)}; the movie only when asked for)")
     analyze.add_argument("--q-max", type=float, default=None, metavar="Q",
                          help="largest |q| of S(q) [1/length] (default: 1.25 times the first "
                          "Bragg peak 4 pi / (sqrt(3) a) of the run's reference lattice)")

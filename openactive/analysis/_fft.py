@@ -11,20 +11,41 @@ saying what to install.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from openactive.threads import current
 
-try:  # pragma: no cover - exercised implicitly
-    import pyfftw
-    import pyfftw.interfaces.cache as _pyfftw_cache
-    import pyfftw.interfaces.numpy_fft as _pyfftw_fft
+#: What ``import pyfftw`` imports only to offer its scipy and dask interfaces, which this
+#: module does not use: 0.7 s of every analysis process's start. They are hidden while pyfftw
+#: loads (where nothing imported them before), so its numpy interface comes alone; a later
+#: ``import pyfftw.interfaces.scipy_fft`` (or of dask, scipy) works as usual.
+_NOT_FOR_PYFFTW = ("dask", "scipy.fftpack")
 
-    _pyfftw_cache.enable()
-    _pyfftw_cache.set_keepalive_time(30.0)
-except ImportError:  # pragma: no cover
-    pyfftw = None
-    _pyfftw_fft = None
+
+def _import_pyfftw():
+    """``(pyfftw, pyfftw.interfaces.numpy_fft)`` with the interfaces' cache on, without
+    loading :data:`_NOT_FOR_PYFFTW`; ``(None, None)`` where pyfftw is not installed."""
+    hidden = [name for name in _NOT_FOR_PYFFTW if name not in sys.modules]
+    for name in hidden:
+        sys.modules[name] = None  # an import of it raises ImportError, which pyfftw expects
+    try:
+        import pyfftw
+        import pyfftw.interfaces.cache as cache
+        import pyfftw.interfaces.numpy_fft as numpy_fft
+    except ImportError:  # pragma: no cover
+        return None, None
+    finally:
+        for name in hidden:
+            if name in sys.modules and sys.modules[name] is None:
+                del sys.modules[name]
+    cache.enable()
+    cache.set_keepalive_time(30.0)
+    return pyfftw, numpy_fft
+
+
+pyfftw, _pyfftw_fft = _import_pyfftw()
 
 try:  # pragma: no cover - exercised implicitly
     import finufft

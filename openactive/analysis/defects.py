@@ -14,8 +14,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from openactive.analysis.order import voronoi_neighbours
 
@@ -29,6 +27,9 @@ def defect_clusters(z: np.ndarray, i: np.ndarray, j: np.ndarray) -> list[np.ndar
         z: ``(N,)`` coordination numbers.
         i, j: the neighbour pairs (both directions, as :func:`voronoi_neighbours` gives).
     """
+    from scipy.sparse import coo_matrix  # here: scipy.sparse is 0.2 s of an analysis' start
+    from scipy.sparse.csgraph import connected_components
+
     z = np.asarray(z)
     defect = z != 6
     keep = defect[i] & defect[j]

@@ -78,7 +78,7 @@ def new_figure(n_axes: int = 1, figsize: tuple[float, float] | None = None, **su
 
     if figsize is None:
         figsize = (4.8 * n_axes, 4.0)
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize, layout="tight")
     FigureCanvasAgg(fig)
     axes = [fig.add_subplot(1, n_axes, k + 1, **subplot_kw) for k in range(n_axes)]
     return fig, axes
@@ -93,11 +93,30 @@ def axes_or_new(ax=None, figsize: tuple[float, float] | None = None):
 
 
 def save(fig, path: str | os.PathLike, dpi: int = 150) -> Path:
-    """Write ``fig`` to ``path`` atomically (:func:`openactive.atomic.atomic_path`)."""
+    """Write ``fig`` to ``path`` atomically (:func:`openactive.atomic.atomic_path`).
+
+    A figure of :func:`new_figure` (tight layout) is laid out once, at ``dpi``, and drawn
+    once: ``savefig`` itself would lay it out in an extra draw before the one it writes."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
     path = Path(path)
     fmt = path.suffix.lstrip(".") or "png"
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        fig.savefig(fh, format=fmt, dpi=dpi)
+    engine = fig.get_layout_engine()
+    tight = isinstance(engine, TightLayoutEngine)
+    if tight:
+        own_dpi = fig.dpi
+        fig.dpi = dpi
+        try:
+            engine.execute(fig)
+        finally:
+            fig.dpi = own_dpi
+        fig.set_layout_engine(None)  # the layout is done: savefig draws once
+    try:
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            fig.savefig(fh, format=fmt, dpi=dpi)
+    finally:
+        if tight:
+            fig.set_layout_engine(engine)
     return path
 
 

@@ -41,6 +41,8 @@ class Skipped(Exception):
 
 
 def _bar(run, frames, desc: str):
+    if not run.progress:
+        return frames  # (tqdm's import is a tenth of a second of a quiet analysis)
     from tqdm.auto import tqdm
 
     return tqdm(frames, desc=desc, unit="frame", disable=not run.progress)

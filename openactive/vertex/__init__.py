@@ -1,13 +1,51 @@
 """Vertex models of tissues (science §2): jtVM (pair-wise junction tensions) and SPVM
 (self-propelled vertices) on a periodic tiling with T1 transitions, on NumPy/Numba."""
 
-from openactive.units import default_D_r
-from openactive.vertex.dynamics import active_forces, ou_coefficients
+from typing import TYPE_CHECKING
+
+# imported here, not on first use: the function ``energy`` shares its name with its module,
+# which the import of openactive.vertex.energy (by observables.py) would otherwise bind here
 from openactive.vertex.energy import energy, interaction_forces
-from openactive.vertex.engine import VertexEngine
-from openactive.vertex.mesh import MAX_SIDES, Mesh, lattice_spacing
-from openactive.vertex.parameters import VertexParameters
-from openactive.vertex.transitions import t1_normals, t1_transitions
+
+if TYPE_CHECKING:  # pragma: no cover
+    from openactive.units import default_D_r
+    from openactive.vertex.dynamics import active_forces, ou_coefficients
+    from openactive.vertex.engine import VertexEngine
+    from openactive.vertex.mesh import MAX_SIDES, Mesh, lattice_spacing
+    from openactive.vertex.parameters import VertexParameters
+    from openactive.vertex.transitions import t1_normals, t1_transitions
+
+#: Where each public name lives, imported on first use: the model registry imports every
+#: family's package, and a run or an analysis of another model needs none of its engines.
+_LAZY = {
+    "default_D_r": "openactive.units",
+    "active_forces": "openactive.vertex.dynamics",
+    "ou_coefficients": "openactive.vertex.dynamics",
+    "VertexEngine": "openactive.vertex.engine",
+    "MAX_SIDES": "openactive.vertex.mesh",
+    "Mesh": "openactive.vertex.mesh",
+    "lattice_spacing": "openactive.vertex.mesh",
+    "VertexParameters": "openactive.vertex.parameters",
+    "t1_normals": "openactive.vertex.transitions",
+    "t1_transitions": "openactive.vertex.transitions",
+}
+
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+    else:  # a submodule
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "MAX_SIDES",
