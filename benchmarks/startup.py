@@ -10,8 +10,9 @@ Each measurement is a fresh process, as a user meets it, timed from outside (wal
 - ``openactive analyze`` (the default measurements and figures) of an N = 1024, 11-frame pABP
   run, cold and warm, and with figures off (``--what structure spectrum order``);
 - ``python -c "import openactive.pipeline"`` (import cost);
-- one sweep of 3 points of 16 x 16 pABP x 4000 steps on one worker: the wall time per point
-  beyond its stepping (worker start, imports, engine build, analysis).
+- one sweep of 3 points of 16 x 16 pABP x 4000 steps on one worker: its wall time per point
+  (the cluster's start and the closing tables included) and each point's time in its worker
+  beyond the stepping loop (engine build, writes, analysis and figures).
 
 Medians of ``--repeats`` warm repeats (one cold start each: a cold start is a one-off). The
 numbers calibrate the sweep's ``--dry-run`` estimate (``openactive.sweep.estimate``). Writes
@@ -105,14 +106,31 @@ def measure(repeats: int, root: Path) -> dict[str, dict[str, float]]:
 
     sweep_file = root / "sweep.toml"
     sweep_file.write_text(SWEEP)
-    per_point = []
+    per_point, overhead = [], []
     for k in range(repeats):
         seconds = wall([openactive, "sweep", str(sweep_file), "-o", str(root / f"sweep{k}"),
                         "--workers", "1", "-q"], env)
         per_point.append(seconds / 3)
+        overhead += point_overheads(root / f"sweep{k}")
     out["sweep point, 16 x 16 pabp x 4000 steps"] = {"warm": statistics.median(per_point)}
-    print(f"sweep: {statistics.median(per_point):.1f} s per point", flush=True)
+    out["sweep point beyond its stepping (in its worker)"] = {"warm": statistics.median(overhead)}
+    print(f"sweep: {statistics.median(per_point):.1f} s per point, of which "
+          f"{statistics.median(overhead):.1f} s beyond the stepping", flush=True)
     return out
+
+
+def point_overheads(sweep_dir: Path) -> list[float]:
+    """Per point of a finished sweep, its seconds in the worker (``results.csv``) less its
+    stepping loop (``wall_time_s`` of the run's metadata): engine build, the run directory's
+    writes, the analysis and its figures."""
+    import csv
+    import json
+
+    with open(sweep_dir / "results.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return [float(row["seconds"])
+            - json.loads((sweep_dir / row["name"] / "metadata.json").read_text())["wall_time_s"]
+            for row in rows]
 
 
 def table(results: dict[str, dict[str, float]]) -> str:

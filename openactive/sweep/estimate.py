@@ -16,19 +16,20 @@ from typing import Any
 from openactive import registry
 
 #: a LocalCluster's start (processes, imports of openactive, numpy, dask) [s]
-SWEEP_START_S = 8.0
-#: results.csv, means.csv and the sweep's figures at the end [s]
-SWEEP_TAIL_S = 3.0
+SWEEP_START_S = 5.0
+#: results.csv, means.csv and the sweep's figures at the end [s] (with the start: 7.2 s, a
+#: sweep's wall time less its points' seconds in their worker)
+SWEEP_TAIL_S = 2.2
 #: one point's engine build, run directory, checkpoints and metadata [s]
 POINT_START_S = 1.0
 #: the analysis without figures: a constant and a cost per frame and site [s]
 ANALYSIS_S = 0.1
 ANALYSIS_PER_FRAME_SITE_S = 6e-6
 #: the analysis figures (6 by default; the snapshot grows with N) [s]
-FIGURES_S = 2.2
+FIGURES_S = 1.6
 FIGURES_PER_SITE_S = 2e-4
 #: Numba compiling the analysis kernels on a cold cache, once per worker [s]
-ANALYSIS_COMPILE_S = 22.0
+ANALYSIS_COMPILE_S = 20.0
 
 
 def analysis_seconds(n: int, frames: int, what: Sequence[str] | None, figures: bool) -> float:

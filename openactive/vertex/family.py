@@ -57,8 +57,8 @@ class TissueFamily(ModelFamily):
     #: cell-steps/s of one run on one thread at N = 1024, frames every 500 steps, the 2-core
     #: development machine with the other core free (measured 2026-12-15: 7.04e6, 5.61e6)
     throughput = {"jtvm": 7.0e6, "spvm": 5.5e6}
-    #: a first run with an empty Numba cache: 27.8 s against 2.4 s (benchmarks/startup.py)
-    compile_s = 25.4
+    #: a first run with an empty Numba cache: 13.9 s against 1.6 s (benchmarks/startup.py)
+    compile_s = 12.3
     initial_state = "tiling"
     #: at s0 = 3.72 the tiling's linear response holds only for f of order 1e-4 (its shear
     #: modulus is 2.3e-3)
