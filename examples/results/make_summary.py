@@ -10,9 +10,15 @@ the runs and their analyses, one core each, summed over the parts used) and from
 ("preset" of the parts used: "small" or "paper", a list where they differ; a scene run with
 ``--paper PART ...`` has its parts at different presets, and each source says its own).
 
-- ``u2_inf``, ``u2_inf_err`` (pABP, jtVM) and ``C_f``, ``C_f_err``, ``eta``, ``eta_err`` (ABP,
-  SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with their N range
-  and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not hold).
+- ``u2_inf``, ``u2_inf_err`` (pABP, jtVM): the constant of <u^2>(N) once each size's two
+  shortfalls from N -> infinity, both from the fit-free linear response, are divided out: the
+  finite mode sum's O(1/N) and the steady window's mean after the ordered start
+  (``u2_convergence``: per size, and the sizes converged on their own; jtVM's <u^2> grows 4 %
+  from N = 36 to 1296 for these reasons, which its constant fit over all sizes, kept as
+  ``u2_inf_all_sizes``, misread as scatter at chi^2/dof 40); ``C_f``, ``C_f_err``, ``eta``,
+  ``eta_err`` (ABP, SPVM), ``q0_sq``: the weighted fits of <u^2>(N) (scene ``u2_vs_N``), with
+  their N range and chi^2 per degree of freedom (above 1: the errors of <u^2> or the law do not
+  hold).
   For ABP and SPVM the headline C^f and eta are the growth rate of the affine law
   b + C^f log sqrt(N), the offset b holding the short-wavelength modes (what the study means
   by the growth of <u^2> with log sqrt(N)); the one-parameter law through the origin is kept
@@ -138,6 +144,8 @@ def build() -> dict:
             e.values.update({f"{k}_linear_response": fit["linear_response"][names[k]]
                              for k in keys if names[k] in fit["linear_response"]})
         e.use(u2, model, keys)
+        if model in ("pabp", "jtvm"):  # the pair-wise constant, N's shortfalls corrected
+            e.values.update(converged_constant(u2, model))
         if model in ("pabp", "jtvm"):
             e.values["melting_interval"] = order["models"][model]["melting_interval"]
             e.use(order, model, ["melting_interval"])
@@ -164,6 +172,35 @@ def build() -> dict:
     out["beyond_the_study"] = {**beyond(), "site_changes": site_changes(order)}
     out["presets"] = presets()
     return out
+
+
+def converged_constant(u2: dict, model: str) -> dict:
+    """The headline ``u2_inf`` of a pair-wise model: every size's <u^2> divided by its
+    linear response's finite-size factor and the steady window's relaxed fraction (no fit,
+    :func:`openactive.study.u2.u2_convergence`), their weighted mean and chi^2/dof; the
+    uncorrected constant over all sizes kept as ``u2_inf_all_sizes`` (+ ``_err``,
+    ``_chi2_dof``), the per-size shortfalls and the converged sizes' own constant beside it."""
+    from openactive import study
+    from openactive.study.u2 import u2_convergence
+
+    part = u2["parts"][model]
+    scene = dict(study.sweep_tables(EXAMPLES.parent / part["sweep"])["scene"])
+    conv = u2_convergence(u2["models"][model]["points"], scene,
+                          (part["duration"] / 2.0, part["duration"]))
+    fit = u2["models"][model]["fit"]
+    return {
+        "u2_inf": conv["u2_inf_corrected"], "u2_inf_err": conv["u2_inf_corrected_err"],
+        "u2_inf_chi2_dof": conv["u2_inf_corrected_chi2_dof"],
+        "u2_inf_all_sizes": fit["u2_inf"], "u2_inf_all_sizes_err": fit["u2_inf_err"],
+        "u2_inf_all_sizes_chi2_dof": fit["u2_inf_chi2_dof"],
+        "u2_inf_converged_sizes": conv.get("u2_inf"),
+        "u2_inf_converged_sizes_err": conv.get("u2_inf_err"),
+        "u2_convergence": {"N_converged": conv.get("N_converged", []),
+                           "N_inf": conv["N_inf"], "window": conv["window"],
+                           "sizes": conv["sizes"],
+                           "how": "a size is converged when its linear response's finite-size "
+                                  "and finite-window shortfall is within 2 relative errors"},
+    }
 
 
 def presets() -> dict:

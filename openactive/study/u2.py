@@ -9,7 +9,7 @@ affine law b + C^f log sqrt(N), with errors and chi^2 per degree of freedom;
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -104,3 +104,71 @@ def u2_vs_N(part: Any) -> dict[str, Any]:
         pred = u2_law(N, [p["linear_response"]["u2"] for p in points], err, q0_sq)
         fit["linear_response"] = {k: pred[k] for k in LR_FIT_KEYS}
     return {"points": points, "fit": fit, "all_steady": all(p["steady"] for p in points)}
+
+
+#: A finite-size factor is taken at this many times the largest size's n_x (the N -> infinity
+#: value: the mode sum's O(1/N) correction is then below 1e-3 of it at the study's sizes).
+INFINITE_N_X_FACTOR = 8
+#: A size is converged when its predicted shortfall is within this many relative errors.
+CONVERGED_SIGMAS = 2.0
+
+
+def u2_convergence(points: Sequence[Mapping[str, Any]], scene: Mapping[str, Any],
+                   window: tuple[float, float]) -> dict[str, Any]:
+    """Which sizes of a pair-wise model's <u^2>(N) are converged to N -> infinity, from its
+    linear response (no fit), and the constant from those sizes.
+
+    Two shortfalls of a finite run from <u^2>_inf, both from the linear response at each N:
+    the finite tiling's or crystal's mode sum (``finite_size = u2_lr(N) / u2_lr(N_inf)``,
+    N_inf = the largest N at :data:`INFINITE_N_X_FACTOR` x its n_x: the sum approaches the
+    Brillouin-zone integral as O(1/N)), and the steady window's mean against the stationary
+    value after the ordered start (``relaxed``, :meth:`relaxed_fraction` over ``window``).
+    A size is converged when ``|1 - finite_size x relaxed|`` is at most
+    :data:`CONVERGED_SIGMAS` relative standard errors; ``u2_inf`` is the weighted mean over
+    the converged sizes (chi^2/dof over them), and ``u2_inf_corrected`` that over every size
+    of ``u2 / (finite_size x relaxed)`` (its chi^2/dof tests the correction).
+
+    Args:
+        points: per size ``N``, ``u2`` and ``u2_err`` [length^2] (square sizes n_x = n_y, or
+            ``n_x`` and ``n_y`` given).
+        scene: the part's scene keys (model, f, tau, ... for the linear response).
+        window: the steady window ``(t_start, t_end)`` [time].
+    """
+    rows, biggest = [], None
+    for p in points:
+        n_x = int(p.get("n_x") or round(math.sqrt(p["N"])))
+        n_y = int(p.get("n_y") or p["N"] // n_x)
+        lr = linear_response({**scene, "n_x": n_x, "n_y": n_y})
+        rows.append((p, n_x, n_y, lr))
+        biggest = max(biggest or (0, 0), (n_x, n_y))
+    k = INFINITE_N_X_FACTOR
+    u2_far = linear_response({**scene, "n_x": k * biggest[0], "n_y": k * biggest[1]}).u2
+    out = []
+    for p, _, _, lr in rows:
+        finite, relaxed = lr.u2 / u2_far, lr.relaxed_fraction(*window)
+        shortfall = 1.0 - finite * relaxed
+        rel_err = p["u2_err"] / p["u2"] if p.get("u2_err") else math.nan
+        out.append({"N": int(p["N"]), "finite_size": finite, "relaxed": relaxed,
+                    "shortfall": shortfall, "relative_error": rel_err,
+                    "converged": bool(abs(shortfall) <= CONVERGED_SIGMAS * rel_err),
+                    "u2_corrected": p["u2"] / (finite * relaxed)})
+
+    def constant(values: list[float], errors: list[float]) -> tuple[float, float, float]:
+        w = 1.0 / np.square(errors)
+        mean = float(np.sum(w * values) / np.sum(w))
+        chi2 = float(np.sum(w * (np.asarray(values) - mean) ** 2)) / max(len(values) - 1, 1)
+        return mean, float(np.sqrt(1.0 / np.sum(w))), chi2
+
+    used = [(p, r) for (p, *_), r in zip(rows, out, strict=True) if r["converged"]]
+    result: dict[str, Any] = {"sizes": out, "N_inf": k * k * biggest[0] * biggest[1],
+                              "window": list(window)}
+    if used:
+        mean, err, chi2 = constant([p["u2"] for p, _ in used], [p["u2_err"] for p, _ in used])
+        result.update(u2_inf=mean, u2_inf_err=err, u2_inf_chi2_dof=chi2,
+                      N_converged=[r["N"] for _, r in used])
+    mean, err, chi2 = constant([r["u2_corrected"] for r in out],
+                               [p["u2_err"] / (r["finite_size"] * r["relaxed"])
+                                for (p, *_), r in zip(rows, out, strict=True)])
+    result.update(u2_inf_corrected=mean, u2_inf_corrected_err=err,
+                  u2_inf_corrected_chi2_dof=chi2)
+    return result

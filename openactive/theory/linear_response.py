@@ -197,6 +197,28 @@ class _LinearResponse:
         slowest mode (a shear wave at q_min = 2 pi / L; it grows as L^2)."""
         return float(1.0 / self._modes()[0].min())
 
+    def relaxed_fraction(self, t_start: float, t_end: float, points: int = 201) -> float:
+        """The mean over ``[t_start, t_end]`` [time] of <u^2>(t) / <u^2>(infinity) after an
+        ordered start (every mode at 0, the noise already stationary, as a run starts): how
+        far a window of a run from the lattice or tiling has come towards the steady <u^2>.
+
+        Each eigenmode's variance grows as
+        ``V(t) = 2c/(G + nu) [(1 - e^{-2Gt})/(2G) - (e^{-(G+nu)t} - e^{-2Gt})/(G - nu)]``
+        to ``c / (G (G + nu))``; the modes are summed with their weights (cross-correlations
+        between eigenmodes left out) and the ratio averaged over ``points`` times.
+        """
+        if not 0.0 <= t_start <= t_end:
+            raise ValueError(f"need 0 <= t_start <= t_end, got {t_start!r}, {t_end!r}")
+        G, c, w, nu = self._modes()
+        keep = G > 0
+        G, c, w = G[keep], c[keep], w[keep]
+        G = np.where(np.abs(G - nu) < 1e-9 * nu, G * (1 + 1e-6), G)  # the removable G = nu
+        t = np.linspace(t_start, t_end, points)[:, None]
+        grown = 2 * c / (G + nu) * (-np.expm1(-2 * G * t) / (2 * G)
+                                    - (np.exp(-(G + nu) * t) - np.exp(-2 * G * t)) / (G - nu))
+        final = c / (G * (G + nu))
+        return float(np.mean((grown * w).sum(axis=1)) / np.sum(final * w))
+
     def u2_correlation_time(self) -> float:
         """Integrated autocorrelation time of the series <u^2>(t) in the steady state [time].
 

@@ -439,9 +439,18 @@ def test_results_summary_is_rebuilt_from_the_committed_runs():
         assert set(presets) <= {"small", "paper"}
         assert entry["preset"] == (presets[0] if len(presets) == 1 else presets)
         fit = u2["models"][model]["fit"]
-        for k in ("u2_inf", "q0_sq"):
-            if k in keys:
-                assert entry[k] == fit[k]
+        if "q0_sq" in keys:
+            assert entry["q0_sq"] == fit["q0_sq"]
+        if "u2_inf" in keys:  # the constant with each size's shortfalls divided out; the
+            assert entry["u2_inf_all_sizes"] == fit["u2_inf"]  # plain one kept beside it
+            conv = entry["u2_convergence"]["sizes"]
+            assert [c["N"] for c in conv] == [p["N"] for p in u2["models"][model]["points"]]
+            corrected = [p["u2"] / (c["finite_size"] * c["relaxed"])
+                         for p, c in zip(u2["models"][model]["points"], conv, strict=True)]
+            w = [(c["finite_size"] * c["relaxed"] / p["u2_err"]) ** 2
+                 for p, c in zip(u2["models"][model]["points"], conv, strict=True)]
+            assert entry["u2_inf"] == pytest.approx(np.dot(w, corrected) / np.sum(w),
+                                                    rel=1e-12)
         if "C_f" in keys:  # the headline is the affine law's growth rate, the study's C^f
             assert (entry["C_f"], entry["eta"]) == (fit["C_f_affine"], fit["eta_affine"])
             assert entry["C_f_chi2_dof"] == fit["affine_chi2_dof"]

@@ -51,3 +51,27 @@ def test_u2_law_constant_and_log_law_errors_are_the_weighted_ones():
     assert fit["eta"] == pytest.approx(10.0 * fit["C_f"] / 2)
     assert fit["eta_err"] == pytest.approx(10.0 * fit["C_f_err"] / 2)
     assert fit["preferred"] in ("constant", "log")
+
+
+def test_u2_convergence_divides_out_the_linear_responses_shortfalls():
+    """Sizes made exactly as u2_inf x finite-size factor x relaxed fraction (the linear
+    response's, for jtVM's tiling over a window after the tiling start) give u2_inf back at
+    chi^2/dof 0 once corrected, while their plain constant is biased low; a size whose
+    shortfall exceeds 2 relative errors is not converged."""
+    from openactive.study.u2 import u2_convergence
+    from openactive.theory.vertex_response import VertexLinearResponse
+
+    scene = {"model": "jtvm", "f": 0.02, "tau": 5.0}
+    far = VertexLinearResponse(96, 96, 0.02, 5.0).u2  # 8 x the largest n_x
+    points = []
+    for n in (6, 12):
+        lr = VertexLinearResponse(n, n, 0.02, 5.0)
+        u2 = 0.007 * lr.u2 / far * lr.relaxed_fraction(10_000.0, 20_000.0)
+        points.append({"N": n * n, "u2": u2, "u2_err": 1e-3 * u2})
+    out = u2_convergence(points, scene, (10_000.0, 20_000.0))
+    assert out["u2_inf_corrected"] == pytest.approx(0.007, rel=1e-12)
+    assert out["u2_inf_corrected_chi2_dof"] == pytest.approx(0.0, abs=1e-12)
+    small, large = out["sizes"]
+    assert small["shortfall"] > large["shortfall"] > 0
+    assert small["converged"] is False  # 4 % short at 36 cells, errors 0.1 %
+    assert out["N_inf"] == 96 * 96

@@ -201,3 +201,19 @@ def test_u2_correlation_time_of_abp_grows_with_n_and_of_pabp_does_not():
             for n in (16, 64)]
     assert abp[1] > 3 * abp[0]
     assert pabp[1] == pytest.approx(pabp[0], rel=0.05) and pabp[0] < 50.0
+
+
+@pytest.mark.parametrize("model", ["abp", "pabp"])
+def test_relaxed_fraction_is_the_window_mean_of_the_exact_transient(model):
+    """The mean of <u^2>(t) / <u^2> over a window after the lattice start, from the modes'
+    closed form, against DiskLinearResponse.u2_at (the full transient covariance, a second
+    method): equal to rounding, early (0.71 for ABP) and late (1 - 1e-4)."""
+    from openactive.theory.disk_response import DiskLinearResponse
+
+    lr = DiskLinearResponse(16, 16, 0.05, 25.0, model)
+    for t0, t1 in ((1.0, 50.0), (100.0, 300.0)):
+        t = np.linspace(t0, t1, 201)
+        assert lr.relaxed_fraction(t0, t1) == pytest.approx(np.mean(lr.u2_at(t)) / lr.u2,
+                                                            rel=1e-9)
+    with pytest.raises(ValueError, match="t_start <= t_end"):
+        lr.relaxed_fraction(5.0, 1.0)
