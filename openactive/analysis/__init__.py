@@ -7,6 +7,8 @@ Displacements: :func:`displacements`, :func:`nearest_site_displacements`,
 :func:`voronoi_neighbours`. Correlations: :func:`correlation`.
 Dynamics: :func:`msd`, :func:`self_intermediate_scattering`, :func:`log_lags`.
 Density fluctuations: :class:`NumberVariance`, :func:`number_variance` (sigma^2(R) in windows).
+Elasticity: :func:`polarized_spectrum` (longitudinal and transverse <|u_q|^2>),
+:func:`moduli_from_spectrum` (bulk and shear moduli, the noise given).
 Defects: :func:`defect_statistics`, :func:`defect_clusters` (free and bound dislocations, free
 disclinations, from the coordination map).
 Statistics: :func:`integrated_autocorrelation_time`, :func:`autocorrelation`,
@@ -29,6 +31,7 @@ from openactive.analysis.correlation import Correlation, correlation
 from openactive.analysis.defects import defect_clusters, defect_statistics, hexatic_exponent
 from openactive.analysis.density import NumberVariance, number_variance
 from openactive.analysis.dynamics import log_lags, msd, self_intermediate_scattering
+from openactive.analysis.elastic import moduli_from_spectrum, polarized_spectrum
 from openactive.analysis.fit import U2Fit, u2_fit
 from openactive.analysis.order import (
     global_order,
@@ -71,6 +74,8 @@ from openactive.analysis.structure import (
 from openactive.analysis.system import from_system
 
 __all__ = [
+    "moduli_from_spectrum",
+    "polarized_spectrum",
     "hexatic_exponent",
     "defect_clusters",
     "defect_statistics",

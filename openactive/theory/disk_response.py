@@ -159,6 +159,18 @@ class DiskLinearResponse(_LinearResponse):
         """Decay rate of the active force's correlation, D_r [1/time]."""
         return self.D_r
 
+    def polarised_noise(self, q: np.ndarray) -> np.ndarray:
+        """``(...,)`` the noise amplitude c = C(q) / zeta^2 of each polarisation at ``(..., 2)``
+        q [length^2/time^2] (the noise is isotropic: the same for both); with
+        :attr:`noise_rate` what :func:`openactive.analysis.elastic.moduli_from_spectrum`
+        needs."""
+        return np.real(self._noise(np.asarray(q, dtype=np.float64))[..., 0, 0]) / self.zeta**2
+
+    @property
+    def site_area(self) -> float:
+        """The area per disk A = a^2 sqrt(3) / 2 [length^2]."""
+        return self._area
+
     def mode_terms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, None]:
         """``(D(q), C(q), nu, None)``: stiffness, noise covariance and rate of the displacement
         modes at ``(..., 2)`` q, and no observable map (the modes are the displacements)."""
