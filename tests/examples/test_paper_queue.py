@@ -42,7 +42,10 @@ def test_the_queue_sweeps_every_paper_part_where_the_scenes_look(tmp_path):
     done, calls = queue(tmp_path)
     assert done.returncode == 0, done.stderr
     scenes = owners()
-    want = {f"{name}/{part}" for name, s in scenes.items() for part in s.parts}
+    # a part whose start the scene script makes first (its prepare hook) is run by the script
+    want = {f"{name}/{part}" for name, s in scenes.items() for part in s.parts
+            if not (s.prepare and s.prepare(part, "paper", tmp_path / "none", False))}
+    assert "melting/jtvm_liquid" not in want and "melting/jtvm" in want
     got = []
     for argv in calls:
         assert argv[0] == "sweep" and argv[2] == "-o", argv
