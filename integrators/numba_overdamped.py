@@ -24,7 +24,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["drift_body", "drift2_body", "rotate_body", "wrap"]
+__all__ = ["drift_body", "drift2_body", "rotate_body", "rotate_gather_body", "wrap"]
 
 
 def drift_body(xb, yb, gx, gy, h, xo, yo, Lx, Ly, xw, yw):  # pragma: no cover - numba
@@ -76,6 +76,20 @@ def rotate_body(theta, noise, s, cth, sth):  # pragma: no cover - numba
     setting theta recomputes it exactly. This saves a libm cos and sin per disk per step."""
     for i in numba.prange(theta.shape[0]):
         d = s * noise[i]
+        theta[i] += d
+        cd, sd = _cos_sin_small(d)
+        c = cth[i]
+        sn = sth[i]
+        cth[i] = c * cd - sn * sd
+        sth[i] = sn * cd + c * sd
+
+
+def rotate_gather_body(theta, noise, order, s, cth, sth):  # pragma: no cover - numba
+    """:func:`rotate_body` with disk i's normal read at ``noise[order[i]]``: the disks stored
+    in another order than the one the noise is drawn in (``order[i]`` = disk i's index in
+    the draw), so that each disk gets the same normal whatever the storage order."""
+    for i in numba.prange(theta.shape[0]):
+        d = s * noise[order[i]]
         theta[i] += d
         cd, sd = _cos_sin_small(d)
         c = cth[i]

@@ -480,7 +480,8 @@ class Simulation:
         fresh where it has none (or only a start killed before its first checkpoint).
 
         A directory whose checkpoint holds another scene is an error naming the keys that
-        differ (``threads`` may differ: it changes the speed, not the result); the directory
+        differ (``threads`` and ``sort_every`` may differ: they change the speed, not the
+        result); the directory
         is left as it is.
         """
         d = RunDirectory(directory)
@@ -667,9 +668,9 @@ def _differences(directory: RunDirectory, scene: Scene, ignore: tuple[str, ...]
 
 
 def _same_scene(directory: RunDirectory, scene: Scene) -> None:
-    """Refuse to continue a run of another scene in ``directory`` (``threads`` may differ: it
-    changes the speed, not the result)."""
-    found = _differences(directory, scene, ("threads",))
+    """Refuse to continue a run of another scene in ``directory`` (``threads`` and
+    ``sort_every`` may differ: they change the speed, not the result)."""
+    found = _differences(directory, scene, ("threads", "sort_every"))
     if found and found[1]:
         saved, differ = found
         want = scene.resolved()

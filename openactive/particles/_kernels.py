@@ -17,12 +17,14 @@ from openactive.particles import _neighbours
 
 
 def verlet_list(n: int, box: tuple[float, float], cutoff: float, parallel: bool,
-                skin: float | None = None) -> _neighbours.VerletList:
+                skin: float | None = None, cell_ordered: bool = True) -> _neighbours.VerletList:
     """The Verlet list of ``n`` disks for a pass of range ``cutoff`` [length]: skin
-    :data:`SKIN` (or ``skin``), less where the list radius would not fit the box."""
+    :data:`SKIN` (or ``skin``), less where the list radius would not fit the box
+    (``cell_ordered``: with the slots of :func:`_pass_body`'s cell order)."""
     skin = SKIN if skin is None else skin
     skin = min(skin, 0.5 * min(box) - cutoff - 1e-9)
-    return _neighbours.VerletList(n, box, cutoff, skin, parallel=parallel)
+    return _neighbours.VerletList(n, box, cutoff, skin, parallel=parallel,
+                                  cell_ordered=cell_ordered)
 
 
 class _Buffers:

@@ -20,11 +20,12 @@ import numpy as np
 from openactive.jit import serial_and_threaded
 
 
-def _scan_body(x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, rows,
-               count):  # pragma: no cover
+def _scan_body(x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, rank, ranked,
+               rows, count):  # pragma: no cover
     """One scan of the candidates of every disk: its neighbours within sqrt(rl2) (minimum
-    image) into ``rows[i, :count[i]]``, sorted by index; ``count[i]`` is the true number even
-    where it exceeds the width of ``rows`` (the caller then widens and scans again).
+    image) into ``rows[i, :count[i]]``, sorted by index (``ranked``: by ``rank[j]``, the
+    disks' indices before a re-ordering); ``count[i]`` is the true number even where it
+    exceeds the width of ``rows`` (the caller then widens and scans again).
 
     The candidates are read from ``xs, ys`` = the positions in cell order (``members``), so the
     9 cells around a disk are 9 contiguous runs; the minimum image is one compare per axis
@@ -70,7 +71,16 @@ def _scan_body(x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start, members, small, 
                                     rows[i, m] = j
                                 m += 1
         count[i] = m
-        if m <= width:  # insertion sort of the (short) row
+        if m <= width and ranked:  # insertion sort of the (short) row by rank
+            for a in range(1, m):
+                v = rows[i, a]
+                kv = rank[v]
+                q = a - 1
+                while q >= 0 and rank[rows[i, q]] > kv:
+                    rows[i, q + 1] = rows[i, q]
+                    q -= 1
+                rows[i, q + 1] = v
+        elif m <= width:  # insertion sort of the (short) row
             for a in range(1, m):
                 v = rows[i, a]
                 q = a - 1
@@ -145,6 +155,7 @@ def _cell_members(x, y, Lx, Ly, ncx, ncy):  # pragma: no cover - numba
     return cell_start, members
 
 
+_NO_RANK = np.zeros(1, dtype=np.int64)  # the scan's rank argument when rows go by index
 _kernels = {}
 for _name, _body in (("scan", _scan_body), ("compact", _compact_body), ("moved", _moved_body)):
     for _parallel, _kernel in serial_and_threaded(_body).items():
@@ -171,10 +182,19 @@ class VerletList:
             the rows to reorder (:func:`mark_dirty`).
         ordered: False after a build, until a pass has ordered every row.
         builds: how many times the list was built (for tests and benchmarks).
+        rank: None (rows sorted by index), or (N,) int64: the rows of the next builds are
+            sorted by ``rank[j]`` instead (the numba route's disks re-ordered in space, each
+            ranked by its index before the re-ordering, so every row keeps the order of the
+            disks' own indices).
+
+    Args (beyond the attributes'): cell_ordered: allocate the ``order_*`` slots and the
+        per-disk ``order_length``, ``cell``, ``changed``, ``dirty`` (the pass of
+        :func:`openactive.particles._kernels._pass_body` needs them; the numba route's row
+        pass does not: False saves 6 bytes per list entry and 18 per disk).
     """
 
     def __init__(self, n: int, box: tuple[float, float], cutoff: float, skin: float,
-                 parallel: bool = False) -> None:
+                 parallel: bool = False, cell_ordered: bool = True) -> None:
         if not skin > 0:
             raise ValueError(f"skin must be > 0, got {skin!r}")
         self.n, self.box = int(n), (float(box[0]), float(box[1]))
@@ -184,6 +204,8 @@ class VerletList:
             raise ValueError(f"the box {self.box} is smaller than twice the list radius "
                              f"{self.r_list} (cutoff + skin): use a smaller skin")
         self.parallel = bool(parallel)
+        self.cell_ordered = bool(cell_ordered)
+        self.rank: np.ndarray | None = None
         self.ncx = int(self.box[0] / self.r_list)
         self.ncy = int(self.box[1] / self.r_list)
         self.small = self.ncx < 3 or self.ncy < 3
@@ -196,10 +218,11 @@ class VerletList:
         expected = np.pi * self.r_list ** 2 * self.n / (self.box[0] * self.box[1])
         self._rows = np.empty((self.n, min(self.n, int(2 * expected) + 8)), dtype=np.int32)
         self._grow(0)
-        self.order_length = np.zeros(self.n, dtype=np.int64)
-        self.cell = np.full(self.n, -1, dtype=np.int64)
-        self.changed = np.ones(self.n, dtype=np.uint8)
-        self.dirty = np.ones(self.n, dtype=np.uint8)
+        per_disk = self.n if self.cell_ordered else 0
+        self.order_length = np.zeros(per_disk, dtype=np.int64)
+        self.cell = np.full(per_disk, -1, dtype=np.int64)
+        self.changed = np.ones(per_disk, dtype=np.uint8)
+        self.dirty = np.ones(per_disk, dtype=np.uint8)
         self.ordered = False
         self.builds = 0
         self._valid = False
@@ -207,19 +230,31 @@ class VerletList:
     def _grow(self, size: int) -> None:
         """(Re)allocate the list and its per-entry ordering slots (see the class docstring)."""
         self.neighbours = np.empty(size, dtype=np.int32)
-        self.order_index = np.empty(size, dtype=np.int32)
-        self.order_key = np.empty(size, dtype=np.int8)
-        self.order_shift = np.empty(size, dtype=np.int8)
+        slots = size if self.cell_ordered else 0
+        self.order_index = np.empty(slots, dtype=np.int32)
+        self.order_key = np.empty(slots, dtype=np.int8)
+        self.order_shift = np.empty(slots, dtype=np.int8)
 
     def update(self, x: np.ndarray, y: np.ndarray) -> bool:
         """Rebuild the list if some disk at wrapped ``(x, y)`` moved more than skin/2 since the
         last build (or there was none). Returns whether it rebuilt."""
-        Lx, Ly = self.box
-        if self._valid and _kernels["moved", self.parallel](
-                x, y, self.x0, self.y0, Lx, Ly, 0.25 * self.skin * self.skin) == 0:
+        if not self.stale(x, y):
             return False
         self.build(x, y)
         return True
+
+    def stale(self, x: np.ndarray, y: np.ndarray) -> bool:
+        """Whether the list must be rebuilt for wrapped ``(x, y)`` (:meth:`update`'s test)."""
+        Lx, Ly = self.box
+        return not (self._valid and _kernels["moved", self.parallel](
+            x, y, self.x0, self.y0, Lx, Ly, 0.25 * self.skin * self.skin) == 0)
+
+    def cell_order(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(N,) int64: the disks at wrapped ``(x, y)`` in the order of the list's cells (row
+        by row; by index within a cell), the identity in boxes too small for cells."""
+        if self.small:
+            return np.arange(self.n, dtype=np.int64)
+        return _cell_members(x, y, *self.box, self.ncx, self.ncy)[1]
 
     def build(self, x: np.ndarray, y: np.ndarray) -> None:
         """Build the list at wrapped positions ``(x, y)`` (each in [0, L])."""
@@ -229,9 +264,12 @@ class VerletList:
         cell_start, members = _cell_members(x, y, Lx, Ly, ncx, ncy)
         xs, ys = x[members], y[members]
         count = np.empty(self.n, dtype=np.int64)
+        ranked = self.rank is not None
+        rank = self.rank if ranked else _NO_RANK
         while True:
             _kernels["scan", self.parallel](x, y, xs, ys, Lx, Ly, rl2, ncx, ncy, cell_start,
-                                            members, self.small, self._rows, count)
+                                            members, self.small, rank, ranked, self._rows,
+                                            count)
             widest = int(count.max()) if self.n else 0
             if widest <= self._rows.shape[1]:
                 break
