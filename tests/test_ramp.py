@@ -11,7 +11,6 @@ import math
 
 import numpy as np
 import pytest
-from particles.disk_reference import direct_forces
 
 import openactive
 from openactive import SceneError, SimulationError
@@ -19,6 +18,7 @@ from openactive.figures.ramp import branches
 from openactive.ramp import Ramp, Schedule
 from openactive.simulation import make_engine
 from openactive.trajectory import read_state_log
+from tests.particles.disk_reference import direct_forces
 
 
 # ------------------------------------------------------------------------------ the values

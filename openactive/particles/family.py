@@ -50,10 +50,10 @@ _KEYS = (
         "Reference) or `kernel` (OpenMM's own kernels; default on GPUs)", choices=ROUTES),
     *initial_keys("lattice", "disordered"),
     *ramp_keys(),
-    key("sort_every", "int", 1000, "numba route: the disks are stored in the order of the "
-        "neighbour list's cells, re-sorted at the first list build at least this many steps "
-        "after the last (0 = never); speed only: a trajectory is bit-identical whatever the "
-        "value", low=0, high=10**12),
+    key("sort_every", "int", 1000, "numba route, from N = 65536 disks: the disks are stored "
+        "in the order of the neighbour list's cells, re-sorted at the first list build at "
+        "least this many steps after the last (0 = never); speed only: a trajectory is "
+        "bit-identical whatever the value", low=0, high=10**12),
 )
 _DPRIME = key("dprime_ratio", "real", units.DPRIME_RATIO, "D'/D, the range of the "
               "pair-activity weight beta (science §1)", low=0.0, high=10.0, low_open=True)

@@ -28,7 +28,10 @@ the storage order is internal and changes no result: each Verlet row stays sorte
 indices (``VerletList.rank``), so each disk sums the same pairs in the same order, and the
 normals are drawn in index order and read through the permutation. A trajectory is
 therefore bit-identical whatever ``sort_every`` (0 = never re-order), the threads and the
-chunks, and the checkpoint needs no ordering state.
+chunks, and the checkpoint needs no ordering state. Below :data:`SORT_MIN_N` disks the route
+does not re-order (``benchmarks/large_n.py``: no gain at N = 16384, where a cell's
+neighbours stay in cache whatever their order, and a possible 0.8-0.85x loss of pABP from
+the lattice start that the loaded machine could not separate from its noise).
 """
 
 from __future__ import annotations
@@ -59,6 +62,9 @@ ROTATE_GATHER = serial_and_threaded(kernels.rotate_gather_body)
 #: ``benchmarks/RESULTS.md``: 1.2x (ABP) and 1.5x (pABP) faster at N = 1024, 1.7-1.9x at 16384;
 #: the fused route keeps ``_kernels.PARALLEL_MIN_N``, its OpenMM threads share the cores).
 PARALLEL_MIN_N = 1024
+
+#: From this many disks the route re-orders them in space (``sort_every``; module docstring).
+SORT_MIN_N = 65536
 
 #: checkpoint keys of this route (``restore`` tells them from an OpenMM checkpoint)
 CHECKPOINT_KEYS = ("numba_positions", "numba_angles", "numba_directions", "numba_step",
@@ -97,7 +103,7 @@ class NumbaDiskEngine(DiskEngineBase):
         self.neighbour_list = self._verlet_list()
         n = self.n
         #: steps between re-orderings in space (0: never), see the module docstring
-        self.sort_every = int(scene.sort_every)
+        self.sort_every = int(scene.sort_every) if self.n >= SORT_MIN_N else 0
         # storage slot k holds disk _order[k]; disk i sits in slot _slot[i] (None: identity)
         self._order: np.ndarray | None = None
         self._slot: np.ndarray | None = None

@@ -10,8 +10,16 @@ import numpy as np
 import pytest
 
 import openactive
+from openactive.particles import numba_engine
 from openactive.simulation import make_engine
 from tests.particles.disk_reference import direct_forces
+
+
+@pytest.fixture(autouse=True)
+def sort_small_systems(monkeypatch):
+    """The route re-orders only from SORT_MIN_N disks up; these tests make it re-order their
+    16 x 16 disks (and check that it did)."""
+    monkeypatch.setattr(numba_engine, "SORT_MIN_N", 1)
 
 
 def _scene(model: str = "pabp", sort_every: int = 1, **keys) -> openactive.Scene:
@@ -143,3 +151,10 @@ def test_sort_every_is_checked_and_a_run_may_continue_with_another(tmp_path) -> 
                                                                   checkpoint_every=20))
     assert resumed.state().step_count == 20
     resumed.close()
+
+
+def test_below_the_threshold_the_route_does_not_reorder(monkeypatch) -> None:
+    monkeypatch.setattr(numba_engine, "SORT_MIN_N", 10**6)
+    eng = make_engine(_scene(sort_every=1))
+    eng.run(20)
+    assert eng.sort_every == 0 and eng._order is None
