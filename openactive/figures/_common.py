@@ -2,16 +2,23 @@
 
 Figures are built on :class:`matplotlib.figure.Figure` with an Agg canvas, so making one never
 changes the user's pyplot backend and works headless. matplotlib is imported only here, lazily.
+Drawing holds :data:`DRAWING`: matplotlib's mathtext parser is not thread-safe (two threads
+laying out a mathtext label at once corrupt its state), and the study's parts draw their sweeps'
+figures from threads of one process.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
 from openactive.atomic import atomic_path
 from openactive.crystal import mean_distance
+
+#: Held while a figure is laid out and drawn (module docstring).
+DRAWING = threading.RLock()
 
 
 @dataclass(frozen=True)
@@ -103,20 +110,21 @@ def save(fig, path: str | os.PathLike, dpi: int = 150) -> Path:
     fmt = path.suffix.lstrip(".") or "png"
     engine = fig.get_layout_engine()
     tight = isinstance(engine, TightLayoutEngine)
-    if tight:
-        own_dpi = fig.dpi
-        fig.dpi = dpi
-        try:
-            engine.execute(fig)
-        finally:
-            fig.dpi = own_dpi
-        fig.set_layout_engine(None)  # the layout is done: savefig draws once
-    try:
-        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi)
-    finally:
+    with DRAWING:
         if tight:
-            fig.set_layout_engine(engine)
+            own_dpi = fig.dpi
+            fig.dpi = dpi
+            try:
+                engine.execute(fig)
+            finally:
+                fig.dpi = own_dpi
+            fig.set_layout_engine(None)  # the layout is done: savefig draws once
+        try:
+            with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+                fig.savefig(fh, format=fmt, dpi=dpi)
+        finally:
+            if tight:
+                fig.set_layout_engine(engine)
     return path
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from openactive.atomic import atomic_path
-from openactive.figures._common import disk_diameter, new_figure
+from openactive.figures._common import DRAWING, disk_diameter, new_figure
 from openactive.figures.snapshots import PHASE_CMAP, _disks
 from openactive.figures.tissue import draw_cells
 
@@ -94,7 +94,8 @@ def write_movie(path, positions, box, psi6, times=None, fps: int = 10, D=None, d
     with atomic_path(path) as tmp:
         named = tmp.with_suffix(path.suffix)  # the writers pick the format from the suffix
         try:
-            anim.save(str(named), writer=writer, dpi=dpi)
+            with DRAWING:  # matplotlib's text layout is not thread-safe
+                anim.save(str(named), writer=writer, dpi=dpi)
             named.replace(tmp)
         finally:
             named.unlink(missing_ok=True)

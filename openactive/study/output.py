@@ -83,8 +83,11 @@ def save_figure(fig: Any, out: str | Path, name: str, dpi: int = 110) -> list[Pa
     """
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
+    from openactive.figures._common import DRAWING
+
     path = Path(out) / name
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    with DRAWING:  # matplotlib's text layout is not thread-safe
+        fig.tight_layout()
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
     return [path]
