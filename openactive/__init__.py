@@ -11,6 +11,7 @@ _threads.choose_wait_policy()
 
 from typing import TYPE_CHECKING  # noqa: E402
 
+from openactive._lazy import lazy_getattr  # noqa: E402
 from openactive._version import __version__  # noqa: E402
 from openactive.errors import NotComputedError, SceneError, SimulationError  # noqa: E402
 
@@ -28,20 +29,7 @@ _LAZY = {"Frame": "openactive.frame", "Scene": "openactive.scene",
          "Trajectory": "openactive.trajectory.reader"}
 
 
-def __getattr__(name: str):
-    import importlib
-
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-    else:  # a subpackage, e.g. openactive.analysis
-        try:
-            value = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            raise AttributeError(f"module 'openactive' has no attribute {name!r}") from None
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 
 __all__ = [

@@ -3,6 +3,8 @@ one-step transitions of a mode that it applies."""
 
 from typing import TYPE_CHECKING
 
+from openactive._lazy import lazy_getattr
+
 if TYPE_CHECKING:  # pragma: no cover
     from openactive.lattice.engine import LatticeEngine
     from openactive.lattice.exact_update import ou_driven_update, white_update
@@ -16,20 +18,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    import importlib
-
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-    else:  # a submodule
-        try:
-            value = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 
 __all__ = ["LatticeEngine", "ou_driven_update", "white_update"]

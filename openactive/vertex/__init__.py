@@ -3,6 +3,8 @@
 
 from typing import TYPE_CHECKING
 
+from openactive._lazy import lazy_getattr
+
 # imported here, not on first use: the function ``energy`` shares its name with its module,
 # which the import of openactive.vertex.energy (by observables.py) would otherwise bind here
 from openactive.vertex.energy import energy, interaction_forces
@@ -31,20 +33,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    import importlib
-
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-    else:  # a submodule
-        try:
-            value = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY, globals())
 
 
 __all__ = [
