@@ -55,6 +55,17 @@ TAYLOR_MAX = 0.25
 
 
 @numba.njit(cache=True, inline="always")
+def _turn(theta, cth, sth, i, d):  # pragma: no cover - numba
+    """Disk i turned by d: theta += d, (cos, sin) rotated by the angle-addition formulas."""
+    theta[i] += d
+    cd, sd = _cos_sin_small(d)
+    c = cth[i]
+    sn = sth[i]
+    cth[i] = c * cd - sn * sd
+    sth[i] = sn * cd + c * sd
+
+
+@numba.njit(cache=True, inline="always")
 def _cos_sin_small(d):  # pragma: no cover - numba
     """cos d and sin d by their Taylor series to d^12 / d^13 (|d| <= TAYLOR_MAX), else libm."""
     if abs(d) > TAYLOR_MAX:
@@ -75,13 +86,7 @@ def rotate_body(theta, noise, s, cth, sth):  # pragma: no cover - numba
     like 1e-16 sqrt(steps), 1e-13 after 10^6 steps) and is part of the state (checkpointed);
     setting theta recomputes it exactly. This saves a libm cos and sin per disk per step."""
     for i in numba.prange(theta.shape[0]):
-        d = s * noise[i]
-        theta[i] += d
-        cd, sd = _cos_sin_small(d)
-        c = cth[i]
-        sn = sth[i]
-        cth[i] = c * cd - sn * sd
-        sth[i] = sn * cd + c * sd
+        _turn(theta, cth, sth, i, s * noise[i])
 
 
 def rotate_gather_body(theta, noise, order, s, cth, sth):  # pragma: no cover - numba
@@ -89,13 +94,7 @@ def rotate_gather_body(theta, noise, order, s, cth, sth):  # pragma: no cover - 
     in another order than the one the noise is drawn in (``order[i]`` = disk i's index in
     the draw), so that each disk gets the same normal whatever the storage order."""
     for i in numba.prange(theta.shape[0]):
-        d = s * noise[order[i]]
-        theta[i] += d
-        cd, sd = _cos_sin_small(d)
-        c = cth[i]
-        sn = sth[i]
-        cth[i] = c * cd - sn * sd
-        sth[i] = sn * cd + c * sd
+        _turn(theta, cth, sth, i, s * noise[order[i]])
 
 
 def wrap(x: np.ndarray, L: float) -> np.ndarray:
