@@ -15,7 +15,7 @@
 # each) in queue order, measured (2026-12, numba route) or, in brackets, the dry-run's
 # estimate (openactive sweep --dry-run) times 1.4, the measured ratio (the dry-run leaves out
 # each run's analysis and the sweep's tail): 7, 25, 29, 20, 26, ~75, [23], 16, [17], 54,
-# [54], 28, 42, 48, then melting/abp ~100, melting/pabp ~190, melting/jtvm ~15 and ramp/pabp [~30] (one worker of two threads,
+# [54], 28, 42, 48, then melting/abp ~100, melting/pabp ~190, melting/jtvm ~15, ramp/pabp [~30] and the observables' parts [~40] (one worker of two threads,
 # niced, beside other work): about 12 h in all (c6_cq0_vs_f at one seed; its ABP part's 54 min had
 # CI running beside it, with two seeds and nothing beside it it took 60). The disk parts stepped with Euler dt = 0.02 up to
 # u2_vs_N/abp and snapshots, and with dt = 0.1 since (5x fewer steps, for a bias of at most
@@ -27,7 +27,8 @@ set -u
 cd "$(dirname "$0")/../.."
 QUEUE=(order_vs_f/jtvm u2_vs_N/jtvm u2_vs_N/spvm sq_over_f2/abp sq_over_f2/pabp u2_vs_N/abp
        u2_vs_N/pabp snapshots/pabp psi6_t/pabp c6_cq0_vs_f/abp order_vs_f/pabp dynamics/abp
-       dynamics/pabp c6_cq0_vs_f/pabp melting/abp melting/pabp melting/jtvm ramp/pabp)
+       dynamics/pabp c6_cq0_vs_f/pabp melting/abp melting/pabp melting/jtvm ramp/pabp
+       observables/jtvm observables/spvm observables/abp observables/pabp)
 if [ $# -gt 0 ]; then QUEUE=("$@"); fi
 OPENACTIVE=${OPENACTIVE:-openactive}   # the command that runs a sweep
 OUT=${OUT:-runs/examples}              # where the scene scripts look (study.default_output)

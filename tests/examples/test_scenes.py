@@ -341,6 +341,26 @@ def test_ramp(scheduler, outputs):
     assert {Path(f).name for f in s["figures"]} == {"ramp.png"}
 
 
+def test_observables(scheduler, outputs):
+    """The solids' observables (16 x 16 disks, 8 x 8 cells, t = 400, 2 seeds): a crystal's
+    number variance grows slower than R^2 at these radii (its surface term), the disks' moduli
+    from the spectrum are within 5 errors (and 30 %) of the Hessian's, eta_6 is small (a solid's
+    C_6 barely decays), no defects in a weakly driven crystal."""
+    s = run("observables", scheduler, outputs)
+    for model in ("pabp", "abp", "jtvm", "spvm"):
+        m = s["models"][model]
+        assert m["seeds"] == 2 and 0.5 < m["sigma2_exponent"] < 2.2, (model, m)
+        assert abs(m["eta6"]) < 0.1 and m["defects"]["defect_fraction"] < 0.01, (model, m)
+    for model in ("pabp", "abp"):
+        m = s["models"][model]
+        for key in ("B", "mu"):
+            want = m[f"{key}_hessian"]
+            assert abs(m[key] - want) < max(5 * m[f"{key}_err"], 0.3 * want), (model, key, m)
+    assert s["models"]["pabp"]["S_exponent"] > s["models"]["abp"]["S_exponent"] + 1.0
+    assert "B" not in s["models"]["jtvm"]  # the tissues' centroids are not their modes
+    assert [Path(f).name for f in s["figures"]] == ["observables.png"]
+
+
 def test_theory(outputs):
     s = run("theory", None, outputs)
     # exact stationary samples against the exact lattice sums: z-scores of independent frames
