@@ -30,6 +30,9 @@ the runs and their analyses, one core each, summed over the parts used) and from
   pABP at the study's f = 0.1 (solid) and ``sq_exponent_liquid`` at 0.2, ABP at 0.05, with
   ``sq_exponent_linear_response``: the fit-free linear response's over the same shells;
 
+- ``observables`` (each model, once ``examples/observables`` is published): the number
+  variance's exponent beside S(q)'s, the moduli from the displacement spectrum beside the
+  Hessian's (disks), eta_6 and the defect census of the solid;
 - ``beyond_the_study``: the small-q exponent of S(q) of jtVM and SPVM at
   N = 16384 (``examples/sq_tissue``) and of pABP at N = 4096 and 16384 and f = 0.05-0.1, each
   next to the fit-free linear response's exponent over the same shells
@@ -72,6 +75,11 @@ HEADLINE_FIT = {
     "C_f_through_origin_chi2_dof": "C_f_chi2_dof", "eta_through_origin": "eta",
     "eta_through_origin_err": "eta_err",
 }
+
+#: The observables of the solids copied from examples/observables (where measured).
+OBSERVABLES = ("N", "sigma2_exponent", "sigma2_exponent_err", "sigma2_R_range", "S_exponent",
+               "S_exponent_err", "S_q_range", "B", "B_err", "B_hessian", "mu", "mu_err",
+               "mu_hessian", "moduli_q_max", "eta6", "eta6_err", "eta6_reading", "defects")
 
 #: model -> the f of its headline numbers (the study's convention).
 HEADLINE_F = {"pabp": 0.1, "abp": 0.05, "jtvm": 0.02, "spvm": 0.02}
@@ -168,6 +176,11 @@ def build() -> dict:
                                 sq_liquid_phase=liquid["phase"])
                 names.append("sq_exponent_liquid")
             e.use(sq, model, names)
+        if (RUNS / "observables.json").is_file():  # the observables of the solids
+            obs = load("observables")
+            keys = [k for k in OBSERVABLES if k in obs["models"][model]]
+            e.values["observables"] = {k: obs["models"][model][k] for k in keys}
+            e.use(obs, model, ["observables"])
         out[model] = e.done()
     out["beyond_the_study"] = {**beyond(), "site_changes": site_changes(order)}
     out["presets"] = presets()
