@@ -31,8 +31,8 @@ the file holds.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -50,7 +50,8 @@ from openactive.run_directory import (
 __all__ = ["TissueStart", "read_configuration", "read_tissue"]
 
 
-class TissueStart(NamedTuple):
+@dataclass(frozen=True)
+class TissueStart:
     """A tissue frame read by :func:`read_tissue`.
 
     Attributes:
