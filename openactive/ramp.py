@@ -134,8 +134,7 @@ def settle_start(values: dict[str, Any], given: set[str]) -> None:
         start = start_value(values, name)
         if start is None:
             continue
-        if driven in given and not math.isclose(values[driven], start, rel_tol=1e-12,
-                                                abs_tol=1e-300):
+        if driven in given and not math.isclose(values[driven], start, rel_tol=1e-12):
             raise SceneError(f"scene keys {driven!r} = {values[driven]:g} and {name!r} (value "
                              f"{start:g} at t = 0) disagree; give only {name!r}, or make its "
                              f"first value {values[driven]:g}")

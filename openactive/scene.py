@@ -24,7 +24,7 @@ import tomli_w
 from openactive import keys as scene_keys
 from openactive import registry, toml
 from openactive.errors import SceneError
-from openactive.ramp import settle_start
+from openactive.ramp import Schedule, settle_start
 from openactive.units import default_D_r
 
 DEFAULT_STEPS = 1000
@@ -134,8 +134,6 @@ class Scene:
             out["D_r_convention"] = "1/(2 tau)" if self._values["D_r"] is None else "explicit"
         if "pair_energy" in self._values:
             out["pair_energy"] = self.pair_energy
-        from openactive.ramp import Schedule
-
         schedule = Schedule.of(self)
         if schedule is not None:
             out["ramp"] = schedule.describe()

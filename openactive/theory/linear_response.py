@@ -192,6 +192,14 @@ class _LinearResponse:
                   else np.sum(np.abs(G @ V) ** 2, axis=-2))
         return lam / self.zeta, noise, weight, float(nu)
 
+    def _driven_modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """:meth:`_modes` with the relaxing ones only (rate > 0), flattened, and a rate equal
+        to nu moved off it by 1e-6 (the closed forms' removable G = nu)."""
+        G, c, w, nu = self._modes()
+        keep = G > 0
+        G, c, w = G[keep], c[keep], w[keep]
+        return np.where(np.abs(G - nu) < 1e-9 * nu, G * (1 + 1e-6), G), c, w, nu
+
     def slowest_relaxation_time(self) -> float:
         """``zeta / min_{q != 0} eigenvalue of D(q)`` [time]: the relaxation time of the
         slowest mode (a shear wave at q_min = 2 pi / L; it grows as L^2)."""
@@ -209,10 +217,7 @@ class _LinearResponse:
         """
         if not 0.0 <= t_start <= t_end:
             raise ValueError(f"need 0 <= t_start <= t_end, got {t_start!r}, {t_end!r}")
-        G, c, w, nu = self._modes()
-        keep = G > 0
-        G, c, w = G[keep], c[keep], w[keep]
-        G = np.where(np.abs(G - nu) < 1e-9 * nu, G * (1 + 1e-6), G)  # the removable G = nu
+        G, c, w, nu = self._driven_modes()
         t = np.linspace(t_start, t_end, points)[:, None]
         grown = 2 * c / (G + nu) * (-np.expm1(-2 * G * t) / (2 * G)
                                     - (np.exp(-(G + nu) * t) - np.exp(-2 * G * t)) / (G - nu))
@@ -230,10 +235,7 @@ class _LinearResponse:
         ``int C^2 = c^2 [G^2/(2 nu) + nu^2/(2 G) - 2 G nu/(G + nu)] / (G^2 (G^2 - nu^2)^2)``.
         The slow modes weigh in where the noise reaches them (ABP's force noise: tau grows
         with the slowest relaxation time; pABP's, which vanishes as q -> 0: it does not)."""
-        G, c, w, nu = self._modes()
-        keep = G > 0
-        G, c, w = G[keep], c[keep], w[keep]
-        G = np.where(np.abs(G - nu) < 1e-9 * nu, G * (1 + 1e-6), G)  # the removable G = nu
+        G, c, w, nu = self._driven_modes()
         c0 = c / (G * (G + nu))
         integral = c**2 * (G**2 / (2 * nu) + nu**2 / (2 * G) - 2 * G * nu / (G + nu)) / (
             G**2 * (G**2 - nu**2) ** 2)
